@@ -1,0 +1,1 @@
+//! The ignis driver: case files, command line, run loop and output.

@@ -1,0 +1,5 @@
+//! `ignis` command-line entry point.
+fn main() {
+    eprintln!("ignis: no subcommand implemented yet");
+    std::process::exit(2);
+}

@@ -1,0 +1,1 @@
+//! The coupled two-phase time step of ignis (DESIGN.md "Recommended time step").
