@@ -1,1 +1,3 @@
 //! The ignis driver: case files, command line, run loop and output.
+
+pub mod plotting;
