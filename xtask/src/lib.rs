@@ -1,0 +1,5 @@
+//! Library half of `cargo xtask`: the study logic, kept apart from the command line so
+//! that it can be tested with synthetic verdict functions.
+
+pub mod bisect;
+pub mod cache;
