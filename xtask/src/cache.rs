@@ -121,8 +121,8 @@ mod tests {
         let cache = RunCache::new(&dir, true);
         let tc = 599.3;
         let mut executed = Vec::new();
-        let mut budget = usize::MAX;
-        let mut study = |cache: &RunCache, executed: &mut Vec<f64>, budget: &mut usize| {
+        let mut budget;
+        let study = |cache: &RunCache, executed: &mut Vec<f64>, budget: &mut usize| {
             let mut eval = |temps: &[f64]| -> Result<Vec<RunRecord>, SearchError> {
                 let mut out = Vec::new();
                 for &t in temps {
