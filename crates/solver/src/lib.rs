@@ -1,1 +1,3 @@
 //! The coupled two-phase time step of ignis (DESIGN.md "Recommended time step").
+
+pub mod pressure;

@@ -1,0 +1,471 @@
+//! The linear pressure-correction system: a 5-point symmetric positive-definite matrix
+//! on the cells, `A = diag(d) + Σ_f a_f (e_L − e_R)(e_L − e_R)ᵀ`, solved either by a
+//! sparse Cholesky factorization (faer, symbolic analysis once per grid, numeric
+//! refactorization per call, all work space allocated up front) or by faer's
+//! Jacobi-preconditioned conjugate gradient on a matrix-free stencil operator.
+//!
+//! `d_c > 0` (the phase compressibilities plus the Dirichlet terms of pressure
+//! boundaries) and `a_f ≥ 0` make `A` a diagonally dominant M-matrix with positive
+//! diagonal: symmetric positive definite. This module owns only linear algebra; what the
+//! coefficients mean is in `model.rs`.
+
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::matrix_free::conjugate_gradient::{self, CgParams};
+use faer::matrix_free::{InitialGuessStatus, LinOp, Precond};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymbolicCholesky};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::reborrow::ReborrowMut;
+use faer::{Conj, MatMut, MatRef, Par, Side};
+use serde::{Deserialize, Serialize};
+
+/// How the pressure-correction system is solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LinearSolver {
+    /// Sparse Cholesky `LLᵀ` when the grid has at most
+    /// [`AUTO_DIRECT_MAX_CELLS`] cells, CG above (default). Fill-in of the nested
+    /// ordering grows like `n log n` while CG on this strongly diagonally dominant
+    /// system (`Δt` is bounded by the elastic CFL) needs few iterations.
+    #[default]
+    Auto,
+    /// Sparse Cholesky `LLᵀ` (exact up to round-off).
+    Direct,
+    /// Jacobi-preconditioned conjugate gradient (faer `matrix_free`).
+    ConjugateGradient,
+}
+
+/// Largest grid for which [`LinearSolver::Auto`] chooses the direct solver.
+pub const AUTO_DIRECT_MAX_CELLS: usize = 20_000;
+
+/// Outcome of one linear solve.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct LinearInfo {
+    /// Whether the direct solver was used.
+    pub direct: bool,
+    /// CG iterations (0 for the direct solver).
+    pub iterations: usize,
+}
+
+/// Failure of the linear solve.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LinearError {
+    /// The Cholesky factorization met a non-positive pivot.
+    #[error("Cholesky factorization met a non-positive pivot at row {row}")]
+    NotPositiveDefinite {
+        /// Row (cell) of the pivot, in the permuted ordering.
+        row: usize,
+    },
+    /// CG did not reach the tolerance.
+    #[error("conjugate gradient did not converge: relative residual {residual:e}")]
+    NoConvergence {
+        /// Relative residual reached.
+        residual: f64,
+    },
+}
+
+/// The 5-point system on an `nx × ny` cell grid with all its work space.
+pub struct PressureSystem {
+    nx: usize,
+    ny: usize,
+    /// Diagonal `d_c` (without the face terms).
+    pub diag: Vec<f64>,
+    /// Coefficient of each x-face (grid x-face indexing, boundary entries ignored).
+    pub ax: Vec<f64>,
+    /// Coefficient of each y-face (grid y-face indexing, boundary entries ignored).
+    pub ay: Vec<f64>,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    values: Vec<f64>,
+    symbolic: SymbolicCholesky<usize>,
+    l_values: Vec<f64>,
+    direct_stack: MemBuffer,
+    cg_stack: MemBuffer,
+    x: Vec<f64>,
+    full_diag: Vec<f64>,
+}
+
+/// Matrix-free view of the stencil for CG.
+#[derive(Debug, Clone, Copy)]
+struct Stencil<'a> {
+    nx: usize,
+    ny: usize,
+    full_diag: &'a [f64],
+    ax: &'a [f64],
+    ay: &'a [f64],
+}
+
+impl Stencil<'_> {
+    fn apply_slice(&self, x: &[f64], out: &mut [f64]) {
+        let (nx, ny) = (self.nx, self.ny);
+        for j in 0..ny {
+            for i in 0..nx {
+                let c = i + nx * j;
+                let mut v = self.full_diag[c] * x[c];
+                if i > 0 {
+                    v -= self.ax[i + (nx + 1) * j] * x[c - 1];
+                }
+                if i + 1 < nx {
+                    v -= self.ax[i + 1 + (nx + 1) * j] * x[c + 1];
+                }
+                if j > 0 {
+                    v -= self.ay[i + nx * j] * x[c - nx];
+                }
+                if j + 1 < ny {
+                    v -= self.ay[i + nx * (j + 1)] * x[c + nx];
+                }
+                out[c] = v;
+            }
+        }
+    }
+}
+
+impl LinOp<f64> for Stencil<'_> {
+    fn apply_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
+        StackReq::EMPTY
+    }
+    fn nrows(&self) -> usize {
+        self.nx * self.ny
+    }
+    fn ncols(&self) -> usize {
+        self.nx * self.ny
+    }
+    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, _s: &mut MemStack) {
+        for k in 0..rhs.ncols() {
+            let x = rhs.col(k).try_as_col_major().expect("contiguous column");
+            let o = out
+                .rb_mut()
+                .col_mut(k)
+                .try_as_col_major_mut()
+                .expect("contiguous column");
+            self.apply_slice(x.as_slice(), o.as_slice_mut());
+        }
+    }
+    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, s: &mut MemStack) {
+        self.apply(out, rhs, par, s);
+    }
+}
+
+/// Jacobi preconditioner `M⁻¹ = diag(A)⁻¹`.
+#[derive(Debug, Clone, Copy)]
+struct Jacobi<'a> {
+    full_diag: &'a [f64],
+}
+
+impl LinOp<f64> for Jacobi<'_> {
+    fn apply_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
+        StackReq::EMPTY
+    }
+    fn nrows(&self) -> usize {
+        self.full_diag.len()
+    }
+    fn ncols(&self) -> usize {
+        self.full_diag.len()
+    }
+    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, _s: &mut MemStack) {
+        for k in 0..rhs.ncols() {
+            for (i, d) in self.full_diag.iter().enumerate() {
+                out[(i, k)] = rhs[(i, k)] / d;
+            }
+        }
+    }
+    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, s: &mut MemStack) {
+        self.apply(out, rhs, par, s);
+    }
+}
+
+impl Precond<f64> for Jacobi<'_> {
+    fn apply_in_place_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
+        StackReq::EMPTY
+    }
+    fn apply_in_place(&self, mut rhs: MatMut<'_, f64>, _par: Par, _s: &mut MemStack) {
+        for k in 0..rhs.ncols() {
+            for (i, d) in self.full_diag.iter().enumerate() {
+                rhs[(i, k)] /= d;
+            }
+        }
+    }
+    fn conj_apply_in_place(&self, rhs: MatMut<'_, f64>, par: Par, s: &mut MemStack) {
+        self.apply_in_place(rhs, par, s);
+    }
+}
+
+impl std::fmt::Debug for PressureSystem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PressureSystem")
+            .field("nx", &self.nx)
+            .field("ny", &self.ny)
+            .finish_non_exhaustive()
+    }
+}
+
+impl PressureSystem {
+    /// Builds the lower-triangular pattern, its symbolic Cholesky factorization (AMD
+    /// ordering) and all work space for an `nx × ny` cell grid.
+    ///
+    /// # Panics
+    /// If faer cannot analyse the pattern (only on allocation failure).
+    pub fn new(nx: usize, ny: usize) -> Self {
+        let n = nx * ny;
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut row_idx = Vec::with_capacity(3 * n);
+        col_ptr.push(0);
+        for c in 0..n {
+            let i = c % nx;
+            let j = c / nx;
+            row_idx.push(c);
+            if i + 1 < nx {
+                row_idx.push(c + 1);
+            }
+            if j + 1 < ny {
+                row_idx.push(c + nx);
+            }
+            col_ptr.push(row_idx.len());
+        }
+        let values = vec![0.0; row_idx.len()];
+        let symbolic = {
+            let sym = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
+            factorize_symbolic_cholesky(sym, Side::Lower, Default::default(), Default::default())
+                .expect("symbolic Cholesky of the 5-point pattern")
+        };
+        let l_values = vec![0.0; symbolic.len_val()];
+        let direct_req = StackReq::any_of(&[
+            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+        ]);
+        let cg_req = {
+            let zero = vec![1.0; n];
+            let st = Stencil {
+                nx,
+                ny,
+                full_diag: &zero,
+                ax: &[],
+                ay: &[],
+            };
+            conjugate_gradient::conjugate_gradient_scratch(
+                Jacobi { full_diag: &zero },
+                st,
+                1,
+                Par::Seq,
+            )
+        };
+        Self {
+            nx,
+            ny,
+            diag: vec![0.0; n],
+            ax: vec![0.0; (nx + 1) * ny],
+            ay: vec![0.0; nx * (ny + 1)],
+            col_ptr,
+            row_idx,
+            values,
+            symbolic,
+            l_values,
+            direct_stack: MemBuffer::new(direct_req),
+            cg_stack: MemBuffer::new(cg_req),
+            x: vec![0.0; n],
+            full_diag: vec![0.0; n],
+        }
+    }
+
+    /// Number of unknowns.
+    pub fn len(&self) -> usize {
+        self.nx * self.ny
+    }
+
+    /// Whether the system is empty (never, for a valid grid).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    fn assemble_full_diag(&mut self) {
+        let (nx, ny) = (self.nx, self.ny);
+        for j in 0..ny {
+            for i in 0..nx {
+                let c = i + nx * j;
+                let mut d = self.diag[c];
+                if i > 0 {
+                    d += self.ax[i + (nx + 1) * j];
+                }
+                if i + 1 < nx {
+                    d += self.ax[i + 1 + (nx + 1) * j];
+                }
+                if j > 0 {
+                    d += self.ay[i + nx * j];
+                }
+                if j + 1 < ny {
+                    d += self.ay[i + nx * (j + 1)];
+                }
+                self.full_diag[c] = d;
+            }
+        }
+    }
+
+    /// Solves `A x = rhs` in place with the coefficients currently in
+    /// [`diag`](Self::diag), [`ax`](Self::ax), [`ay`](Self::ay). `rel_tol` is the CG
+    /// relative-residual tolerance. Does not allocate.
+    ///
+    /// # Errors
+    /// [`LinearError`] if the factorization fails or CG does not converge.
+    pub fn solve(
+        &mut self,
+        rhs: &mut [f64],
+        method: LinearSolver,
+        rel_tol: f64,
+        max_iters: usize,
+    ) -> Result<LinearInfo, LinearError> {
+        assert_eq!(rhs.len(), self.len(), "right-hand side length");
+        self.assemble_full_diag();
+        let direct = match method {
+            LinearSolver::Direct => true,
+            LinearSolver::ConjugateGradient => false,
+            LinearSolver::Auto => self.len() <= AUTO_DIRECT_MAX_CELLS,
+        };
+        if direct {
+            let nx = self.nx;
+            for c in 0..self.len() {
+                let start = self.col_ptr[c];
+                let end = self.col_ptr[c + 1];
+                self.values[start] = self.full_diag[c];
+                for k in start + 1..end {
+                    let r = self.row_idx[k];
+                    let (i, j) = (c % nx, c / nx);
+                    self.values[k] = if r == c + 1 {
+                        -self.ax[i + 1 + (nx + 1) * j]
+                    } else {
+                        -self.ay[i + nx * (j + 1)]
+                    };
+                }
+            }
+            let n = self.len();
+            let sym = SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
+            let mat = SparseColMatRef::new(sym, &self.values);
+            let stack = MemStack::new(&mut self.direct_stack);
+            let llt = self
+                .symbolic
+                .factorize_numeric_llt::<f64>(
+                    &mut self.l_values,
+                    mat,
+                    Side::Lower,
+                    LltRegularization {
+                        dynamic_regularization_delta: 0.0,
+                        dynamic_regularization_epsilon: 0.0,
+                    },
+                    Par::Seq,
+                    stack,
+                    Default::default(),
+                )
+                .map_err(|e| match e {
+                    faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => {
+                        LinearError::NotPositiveDefinite { row: index }
+                    }
+                })?;
+            let stack = MemStack::new(&mut self.direct_stack);
+            let b = MatMut::from_column_major_slice_mut(rhs, n, 1);
+            llt.solve_in_place_with_conj(Conj::No, b, Par::Seq, stack);
+            Ok(LinearInfo {
+                direct: true,
+                iterations: 0,
+            })
+        } else {
+            let n = self.len();
+            let op = Stencil {
+                nx: self.nx,
+                ny: self.ny,
+                full_diag: &self.full_diag,
+                ax: &self.ax,
+                ay: &self.ay,
+            };
+            let pre = Jacobi {
+                full_diag: &self.full_diag,
+            };
+            let mut params = CgParams::<f64>::default();
+            // faer 0.24 leaves the residual uninitialised for `Zero`; x = 0 with
+            // `MaybeNonZero` computes r = b − A·0 explicitly.
+            params.initial_guess = InitialGuessStatus::MaybeNonZero;
+            params.rel_tolerance = rel_tol;
+            params.abs_tolerance = 0.0;
+            params.max_iters = max_iters;
+            self.x.fill(0.0);
+            let out = MatMut::from_column_major_slice_mut(&mut self.x, n, 1);
+            let b = MatRef::from_column_major_slice(rhs, n, 1);
+            let stack = MemStack::new(&mut self.cg_stack);
+            let res =
+                conjugate_gradient::conjugate_gradient(out, pre, op, b, params, |_| {}, Par::Seq, stack);
+            match res {
+                Ok(info) => {
+                    rhs.copy_from_slice(&self.x);
+                    Ok(LinearInfo {
+                        direct: false,
+                        iterations: info.iter_count,
+                    })
+                }
+                Err(conjugate_gradient::CgError::NoConvergence { rel_residual, .. }) => {
+                    Err(LinearError::NoConvergence {
+                        residual: rel_residual,
+                    })
+                }
+                Err(_) => Err(LinearError::NotPositiveDefinite { row: usize::MAX }),
+            }
+        }
+    }
+
+    /// `out = A x` with the current coefficients (for tests and residual checks).
+    pub fn apply(&mut self, x: &[f64], out: &mut [f64]) {
+        self.assemble_full_diag();
+        Stencil {
+            nx: self.nx,
+            ny: self.ny,
+            full_diag: &self.full_diag,
+            ax: &self.ax,
+            ay: &self.ay,
+        }
+        .apply_slice(x, out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn system(nx: usize, ny: usize) -> PressureSystem {
+        let mut s = PressureSystem::new(nx, ny);
+        for (c, d) in s.diag.iter_mut().enumerate() {
+            *d = 1e-3 * (1.0 + (c % 7) as f64);
+        }
+        for (f, a) in s.ax.iter_mut().enumerate() {
+            *a = 1.0 + (f % 5) as f64 * 0.3;
+        }
+        for (f, a) in s.ay.iter_mut().enumerate() {
+            *a = 0.5 + (f % 3) as f64 * 0.7;
+        }
+        s
+    }
+
+    #[test]
+    fn direct_and_cg_solve_the_stencil() {
+        for method in [LinearSolver::Direct, LinearSolver::ConjugateGradient] {
+            let mut s = system(7, 5);
+            let x_true: Vec<f64> = (0..35).map(|c| ((c * 13) % 11) as f64 - 4.0).collect();
+            let mut b = vec![0.0; 35];
+            s.apply(&x_true, &mut b);
+            s.solve(&mut b, method, 1e-14, 10_000).unwrap();
+            for (x, t) in b.iter().zip(&x_true) {
+                // Condition number ~1e4: 1e-9 absolute on O(1) values.
+                assert!((x - t).abs() < 1e-9, "{method:?}: {x} vs {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn refactorization_reuses_the_symbolic_analysis() {
+        let mut s = system(4, 6);
+        let mut b = vec![1.0; 24];
+        s.solve(&mut b, LinearSolver::Direct, 0.0, 0).unwrap();
+        s.diag.iter_mut().for_each(|d| *d *= 10.0);
+        let x_true = vec![2.0; 24];
+        let mut b = vec![0.0; 24];
+        s.apply(&x_true, &mut b);
+        s.solve(&mut b, LinearSolver::Direct, 0.0, 0).unwrap();
+        assert!(b.iter().all(|x| (x - 2.0).abs() < 1e-10));
+    }
+}
