@@ -1,3 +1,4 @@
 //! The coupled two-phase time step of ignis (DESIGN.md "Recommended time step").
 
+pub mod exchange;
 pub mod pressure;
