@@ -1,0 +1,136 @@
+//! Burning: particle mass loss `ṁ = θs ρs R` (MODEL.md (1)) with positivity, and
+//! deletion of spent particles, handing everything lost to the caller per cell.
+
+use rayon::prelude::*;
+
+use crate::particles::Particles;
+use crate::scatter::{chunk_range, BLOCK, CHUNK};
+use crate::shape::ShapeFunction;
+use crate::transfer::{cell_bounds, CellSums, Transfer};
+
+/// The burn rate `R` (1/s) of (1), (16); must be ≥ 0 (decision A7 keeps it so).
+#[derive(Debug, Clone, Copy)]
+pub enum BurnRate<'a> {
+    /// The same rate for every particle.
+    Uniform(f64),
+    /// One rate per cell; a particle burns at the rate of the cell holding it.
+    PerCell(&'a [f64]),
+    /// One rate per particle (in particle order).
+    PerParticle(&'a [f64]),
+}
+
+/// What [`Transfer::burn`] did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct BurnInfo {
+    /// Particles deleted because their mass fell below `spent_mass_fraction · mass0`.
+    pub deleted: usize,
+}
+
+impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
+    /// Burns every particle for `dt` (s) at rate `rate`: `m ← m e^{−R Δt}`, volume
+    /// scaled by the same factor (the density is unchanged by burning), so mass stays
+    /// positive for any Δt. The mass lost, with the momentum `Δm u`, `Δm T` and kinetic
+    /// energy `½ Δm |u|²` it carries, is **added** to `to_gas` in the cell holding the
+    /// particle. A particle left with less than `spent_mass_fraction · mass0` is deleted
+    /// and its whole remaining mass (with momentum and energy) is added likewise.
+    ///
+    /// Conservation: particle totals after + the added sums = particle totals before,
+    /// to round-off (each particle's loss is `m − m_new`, computed once).
+    ///
+    /// # Panics
+    /// If a rate slice has the wrong length, or `to_gas` belongs to another grid.
+    pub fn burn(
+        &mut self,
+        particles: &mut Particles,
+        rate: BurnRate<'_>,
+        dt: f64,
+        to_gas: &mut CellSums,
+    ) -> BurnInfo {
+        let n = particles.len();
+        let nc = self.grid().n_cells();
+        assert_eq!(to_gas.mass.len(), nc, "CellSums of another grid");
+        match rate {
+            BurnRate::PerCell(r) => {
+                assert_eq!(r.len(), nc, "PerCell rate needs one value per cell")
+            }
+            BurnRate::PerParticle(r) => {
+                assert_eq!(r.len(), n, "PerParticle rate needs one value per particle")
+            }
+            BurnRate::Uniform(_) => {}
+        }
+        let spent = self.params().spent_mass_fraction;
+        let (g, scatter) = self.cell_scatter();
+        let g = *g;
+        {
+            let p: &Particles = particles;
+            scatter.prepare(n.div_ceil(CHUNK), |c| cell_bounds(&g, p, chunk_range(c, n)));
+        }
+        let deleted: usize = scatter
+            .windows()
+            .zip(particles.par_chunks_mut(CHUNK))
+            .enumerate()
+            .map(|(c, ((lo, win), ch))| {
+                let start = c * CHUNK;
+                let mut deleted = 0;
+                for k in 0..ch.x.len() {
+                    let cell = g.cell_of(ch.x[k], ch.y[k]);
+                    let r = match rate {
+                        BurnRate::Uniform(r) => r,
+                        BurnRate::PerCell(r) => r[cell],
+                        BurnRate::PerParticle(r) => r[start + k],
+                    };
+                    debug_assert!(r >= 0.0, "burn rate must be >= 0, got {r}");
+                    let m = ch.mass[k];
+                    let f = (-r * dt).exp();
+                    let mut m_new = m * f;
+                    let mut v_new = ch.volume[k] * f;
+                    if m_new < spent * ch.mass0[k] {
+                        m_new = 0.0;
+                        v_new = 0.0;
+                        deleted += 1;
+                    }
+                    let dm = m - m_new;
+                    if dm != 0.0 {
+                        let (ux, uy) = (ch.vx[k], ch.vy[k]);
+                        let e = &mut win[cell - lo];
+                        e[0] += dm;
+                        e[1] += dm * ux;
+                        e[2] += dm * uy;
+                        e[3] += dm * ch.temperature[k];
+                        e[4] += 0.5 * dm * (ux * ux + uy * uy);
+                    }
+                    ch.mass[k] = m_new;
+                    ch.volume[k] = v_new;
+                }
+                deleted
+            })
+            .sum();
+        let (_, scatter) = self.cell_scatter();
+        let scatter = &*scatter;
+        (
+            to_gas.mass.as_mut_slice().par_chunks_mut(BLOCK),
+            to_gas.momentum_x.as_mut_slice().par_chunks_mut(BLOCK),
+            to_gas.momentum_y.as_mut_slice().par_chunks_mut(BLOCK),
+            to_gas.mass_temperature.as_mut_slice().par_chunks_mut(BLOCK),
+            to_gas.kinetic_energy.as_mut_slice().par_chunks_mut(BLOCK),
+        )
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(b, (m, px, py, mt, ke))| {
+                let mut acc = [[0.0; 5]; BLOCK];
+                let acc = &mut acc[..m.len()];
+                scatter.gather_block(b * BLOCK, acc);
+                for (k, a) in acc.iter().enumerate() {
+                    m[k] += a[0];
+                    px[k] += a[1];
+                    py[k] += a[2];
+                    mt[k] += a[3];
+                    ke[k] += a[4];
+                }
+            });
+        if deleted > 0 {
+            particles.retain(|p, k| p.mass[k] > 0.0, |_, _| {});
+        }
+        BurnInfo { deleted }
+    }
+}

@@ -1,0 +1,220 @@
+//! Shape functions `S_pg` relating particles and grid nodes (MODEL.md §6).
+//!
+//! Every shape function here is a tensor product `S(x, y) = N(sx) · N(sy)` of a 1-D
+//! function of the scaled coordinate `s = (x − x0)/h` on the node lattice, with support
+//! on `K` consecutive nodes per direction (`K = 2` bilinear, `K = 3` quadratic B-spline
+//! or uniform GIMP, ...). The support size is a const generic, so weights and gradients
+//! live in fixed-size arrays on the stack: evaluating a stencil never allocates.
+//!
+//! To add a shape function, implement [`ShapeFunction::weights_1d`]; everything else
+//! (the 2-D stencil, its gradients, every transfer) is generic. An implementation must
+//! keep its `K` nodes inside `0..=n_cells` (e.g. boundary-modified B-splines near the
+//! edges) and form a partition of unity there, `Σ N = 1` and `Σ N' = 0`: the
+//! conservation properties of the transfers rest on it.
+
+use ignis_grid::Grid;
+
+/// Weights and gradients of one particle's `K × K` nodes.
+///
+/// Node `(a, b)`, `a, b ∈ 0..K`, is grid node `(base[0] + a, base[1] + b)`; its weight is
+/// `wx[a]·wy[b]` and its gradient `(gx[a]·wy[b], wx[a]·gy[b])` (1/m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stencil<const K: usize> {
+    /// Grid `(i, j)` of node `(0, 0)` of the stencil.
+    pub base: [usize; 2],
+    /// 1-D weights along x.
+    pub wx: [f64; K],
+    /// 1-D weights along y.
+    pub wy: [f64; K],
+    /// 1-D derivatives d/dx (1/m).
+    pub gx: [f64; K],
+    /// 1-D derivatives d/dy (1/m).
+    pub gy: [f64; K],
+}
+
+impl<const K: usize> Stencil<K> {
+    /// Weight `S` of stencil node `(a, b)`.
+    #[inline(always)]
+    pub fn weight(&self, a: usize, b: usize) -> f64 {
+        self.wx[a] * self.wy[b]
+    }
+    /// Gradient `∇S` of stencil node `(a, b)` (1/m).
+    #[inline(always)]
+    pub fn gradient(&self, a: usize, b: usize) -> [f64; 2] {
+        [self.gx[a] * self.wy[b], self.wx[a] * self.gy[b]]
+    }
+    /// Grid node index of stencil node `(a, b)` on a grid with `row = nx + 1` nodes per row.
+    #[inline(always)]
+    pub fn node(&self, a: usize, b: usize, row: usize) -> usize {
+        self.base[0] + a + row * (self.base[1] + b)
+    }
+}
+
+/// A tensor-product shape function with `K` nodes of support per direction.
+pub trait ShapeFunction<const K: usize>: Copy + Send + Sync + std::fmt::Debug {
+    /// The 1-D function at scaled coordinate `s` on a lattice of `n_cells` cells (nodes
+    /// `0..=n_cells`): the first node of the support and the `K` weights `N` and
+    /// derivatives `dN/ds` there. For `s ∈ [0, n_cells]` the weights must sum to 1, the
+    /// derivatives to 0, and the nodes must lie in `0..=n_cells`.
+    fn weights_1d(&self, s: f64, n_cells: usize) -> (usize, [f64; K], [f64; K]);
+
+    /// The 2-D stencil of point `p` (m) on `grid`.
+    #[inline]
+    fn stencil(&self, grid: &Grid, p: [f64; 2]) -> Stencil<K> {
+        let g = Geometry::new(grid);
+        stencil(self, &g, p[0], p[1])
+    }
+}
+
+/// The paper's finite-element shape functions: bilinear hat functions on the four
+/// nodes of the cell holding the point. Exact for linear fields; gradients are
+/// piecewise constant in each direction (discontinuous across cell edges).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Bilinear;
+
+impl ShapeFunction<2> for Bilinear {
+    #[inline(always)]
+    fn weights_1d(&self, s: f64, n_cells: usize) -> (usize, [f64; 2], [f64; 2]) {
+        // `as usize` saturates negatives to 0; the min puts the upper boundary in the
+        // last cell (as Grid::locate does).
+        let i = (s as usize).min(n_cells - 1);
+        let xi = s - i as f64;
+        (i, [1.0 - xi, xi], [-1.0, 1.0])
+    }
+}
+
+/// Grid geometry with the reciprocals the hot loops need.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Geometry {
+    pub x0: f64,
+    pub y0: f64,
+    pub x1: f64,
+    pub y1: f64,
+    pub inv_dx: f64,
+    pub inv_dy: f64,
+    pub nx: usize,
+    pub ny: usize,
+    /// Nodes per row, `nx + 1`.
+    pub row: usize,
+}
+
+impl Geometry {
+    pub fn new(grid: &Grid) -> Self {
+        let [x0, y0] = grid.origin();
+        let [lx, ly] = grid.extent();
+        Self {
+            x0,
+            y0,
+            x1: x0 + lx,
+            y1: y0 + ly,
+            inv_dx: 1.0 / grid.dx(),
+            inv_dy: 1.0 / grid.dy(),
+            nx: grid.nx(),
+            ny: grid.ny(),
+            row: grid.nx() + 1,
+        }
+    }
+
+    /// The cell holding `(x, y)` (clamped into the grid), row-major index.
+    #[inline(always)]
+    pub fn cell_of(&self, x: f64, y: f64) -> usize {
+        let i = (((x - self.x0) * self.inv_dx) as usize).min(self.nx - 1);
+        let j = (((y - self.y0) * self.inv_dy) as usize).min(self.ny - 1);
+        i + self.nx * j
+    }
+
+    /// Whether `(x, y)` lies in the closed domain.
+    #[inline(always)]
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        x >= self.x0 && x <= self.x1 && y >= self.y0 && y <= self.y1
+    }
+}
+
+/// The stencil of `(x, y)` with precomputed geometry.
+#[inline(always)]
+pub(crate) fn stencil<S: ShapeFunction<K> + ?Sized, const K: usize>(
+    shape: &S,
+    g: &Geometry,
+    x: f64,
+    y: f64,
+) -> Stencil<K> {
+    let (i, wx, mut gx) = shape.weights_1d((x - g.x0) * g.inv_dx, g.nx);
+    let (j, wy, mut gy) = shape.weights_1d((y - g.y0) * g.inv_dy, g.ny);
+    for a in 0..K {
+        gx[a] *= g.inv_dx;
+        gy[a] *= g.inv_dy;
+    }
+    Stencil {
+        base: [i, j],
+        wx,
+        wy,
+        gx,
+        gy,
+    }
+}
+
+/// Lowest grid node index touched by the stencil of `(x, y)`, and the node-index
+/// extent `(K − 1)(row + 1) + 1` of a stencil (so the stencil lies in
+/// `lo .. lo + extent`).
+#[inline(always)]
+pub(crate) fn stencil_base<S: ShapeFunction<K>, const K: usize>(
+    shape: &S,
+    g: &Geometry,
+    x: f64,
+    y: f64,
+) -> usize {
+    let (i, _, _) = shape.weights_1d((x - g.x0) * g.inv_dx, g.nx);
+    let (j, _, _) = shape.weights_1d((y - g.y0) * g.inv_dy, g.ny);
+    i + g.row * j
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bilinear_partition_of_unity_and_gradients() {
+        let grid = Grid::new(3, 2, 3.0, 1.0, [0.0, 0.0]).unwrap();
+        for &p in &[[0.0, 0.0], [1.3, 0.2], [3.0, 1.0], [2.999, 0.5]] {
+            let st = Bilinear.stencil(&grid, p);
+            let mut sum = 0.0;
+            let mut gsum = [0.0, 0.0];
+            let mut xs = 0.0;
+            for b in 0..2 {
+                for a in 0..2 {
+                    sum += st.weight(a, b);
+                    let g = st.gradient(a, b);
+                    gsum[0] += g[0];
+                    gsum[1] += g[1];
+                    xs += st.weight(a, b) * grid.node_position(st.node(a, b, 4))[0];
+                }
+            }
+            assert!((sum - 1.0).abs() < 1e-15);
+            assert!(gsum[0].abs() < 1e-14 && gsum[1].abs() < 1e-14);
+            assert!((xs - p[0]).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn bilinear_gradient_matches_finite_difference() {
+        let grid = Grid::new(4, 4, 2.0, 2.0, [-1.0, 0.5]).unwrap();
+        let p = [0.137, 1.21];
+        let st = Bilinear.stencil(&grid, p);
+        let h = 1e-6;
+        for b in 0..2 {
+            for a in 0..2 {
+                // The same node's weight at shifted points (same cell, so same stencil base).
+                let sx = |q: [f64; 2]| {
+                    let s = Bilinear.stencil(&grid, q);
+                    assert_eq!(s.base, st.base);
+                    s.weight(a, b)
+                };
+                let fdx = (sx([p[0] + h, p[1]]) - sx([p[0] - h, p[1]])) / (2.0 * h);
+                let fdy = (sx([p[0], p[1] + h]) - sx([p[0], p[1] - h])) / (2.0 * h);
+                let g = st.gradient(a, b);
+                assert!((g[0] - fdx).abs() < 1e-8, "{} vs {}", g[0], fdx);
+                assert!((g[1] - fdy).abs() < 1e-8, "{} vs {}", g[1], fdy);
+            }
+        }
+    }
+}

@@ -1,0 +1,792 @@
+//! Particle ↔ grid transfers (MODEL.md §6, equations (19)–(24)) and the workspace
+//! [`Transfer`] that owns their scratch memory.
+
+use ignis_grid::{Boundaries, BoundaryCondition, Cell, Field, Grid, Node, Side};
+use rayon::prelude::*;
+
+use crate::params::{PicError, SolidParams, TransferParams};
+use crate::particles::Particles;
+use crate::scatter::{chunk_range, Scatter, BLOCK, CHUNK};
+use crate::shape::{stencil, stencil_base, Bilinear, Geometry, ShapeFunction};
+use crate::stress;
+
+/// Nodal solid quantities from [`Transfer::particles_to_grid`] (every field is per node).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NodeFields {
+    /// `Σ_p m_p S_pg` (kg/m).
+    pub mass: Field<Node>,
+    /// `Σ_p m_p u_p S_pg`, x (kg/(m s)).
+    pub momentum_x: Field<Node>,
+    /// `Σ_p m_p u_p S_pg`, y (kg/(m s)).
+    pub momentum_y: Field<Node>,
+    /// Velocity (20), `momentum / mass` (m/s); 0 where the mass is 0.
+    pub velocity_x: Field<Node>,
+    /// Velocity (20), y (m/s); 0 where the mass is 0.
+    pub velocity_y: Field<Node>,
+    /// Mass-weighted temperature `Σ m T S / Σ m S` (K); 0 where the mass is 0.
+    pub temperature: Field<Node>,
+    /// `Σ_p V_p S_pg` (m³/m).
+    pub volume: Field<Node>,
+    /// Stress force (24) `−Σ_p V_p σ'_p · ∇S_pg`, x (N/m); `σ' = τ + viscous(ε̇)` of (6).
+    pub force_x: Field<Node>,
+    /// Stress force (24), y (N/m).
+    pub force_y: Field<Node>,
+}
+
+impl NodeFields {
+    /// Zero fields on the nodes of `grid`.
+    pub fn new(grid: &Grid) -> Self {
+        Self {
+            mass: grid.node_field(),
+            momentum_x: grid.node_field(),
+            momentum_y: grid.node_field(),
+            velocity_x: grid.node_field(),
+            velocity_y: grid.node_field(),
+            temperature: grid.node_field(),
+            volume: grid.node_field(),
+            force_x: grid.node_field(),
+            force_y: grid.node_field(),
+        }
+    }
+}
+
+/// Per-cell solid quantities (from [`Transfer::nodes_to_cells`] or
+/// [`Transfer::particles_to_cells`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellFields {
+    /// Solid mass `Ms` in the cell (kg/m); `θs = Ms / (ρs V_cell)`.
+    pub mass: Field<Cell>,
+    /// Solid momentum, x (kg/(m s)).
+    pub momentum_x: Field<Cell>,
+    /// Solid momentum, y (kg/(m s)).
+    pub momentum_y: Field<Cell>,
+    /// Mass-weighted solid temperature (K); 0 where the mass is 0.
+    pub temperature: Field<Cell>,
+    /// Particle volume `Σ V_p` (m³/m).
+    pub volume: Field<Cell>,
+}
+
+impl CellFields {
+    /// Zero fields on the cells of `grid`.
+    pub fn new(grid: &Grid) -> Self {
+        Self {
+            mass: grid.cell_field(),
+            momentum_x: grid.cell_field(),
+            momentum_y: grid.cell_field(),
+            temperature: grid.cell_field(),
+            volume: grid.cell_field(),
+        }
+    }
+}
+
+/// Per-cell sums of what leaves the particles: burnt mass, spent particles deleted,
+/// particles escaping through open sides. Caller-owned; the transfers only *add* to
+/// it, so call [`CellSums::clear`] when the solver has consumed it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellSums {
+    /// Mass (kg/m).
+    pub mass: Field<Cell>,
+    /// Momentum x, `Σ Δm u` (kg/(m s)).
+    pub momentum_x: Field<Cell>,
+    /// Momentum y (kg/(m s)).
+    pub momentum_y: Field<Cell>,
+    /// `Σ Δm T` (kg K/m): with (10) the enthalpy is `h^f Σ Δm + Cp (Σ Δm T − T^f Σ Δm)`.
+    pub mass_temperature: Field<Cell>,
+    /// Kinetic energy `Σ ½ Δm |u|²` (J/m).
+    pub kinetic_energy: Field<Cell>,
+}
+
+impl CellSums {
+    /// Zero sums on the cells of `grid`.
+    pub fn new(grid: &Grid) -> Self {
+        Self {
+            mass: grid.cell_field(),
+            momentum_x: grid.cell_field(),
+            momentum_y: grid.cell_field(),
+            mass_temperature: grid.cell_field(),
+            kinetic_energy: grid.cell_field(),
+        }
+    }
+
+    /// Sets every sum to zero.
+    pub fn clear(&mut self) {
+        self.mass.fill(0.0);
+        self.momentum_x.fill(0.0);
+        self.momentum_y.fill(0.0);
+        self.mass_temperature.fill(0.0);
+        self.kinetic_energy.fill(0.0);
+    }
+
+    /// Totals over all cells, in cell order (mass, momentum, Σ m T, kinetic energy;
+    /// `volume` is 0).
+    pub fn totals(&self) -> crate::Totals {
+        let mut t = crate::Totals::default();
+        for c in 0..self.mass.len() {
+            t.mass += self.mass[c];
+            t.momentum[0] += self.momentum_x[c];
+            t.momentum[1] += self.momentum_y[c];
+            t.mass_temperature += self.mass_temperature[c];
+            t.kinetic_energy += self.kinetic_energy[c];
+        }
+        t
+    }
+
+    /// Adds one particle's `(m, m u, m T, ½ m u²)` to cell `c`.
+    #[inline]
+    pub(crate) fn add(&mut self, c: usize, m: f64, u: [f64; 2], t: f64) {
+        self.mass[c] += m;
+        self.momentum_x[c] += m * u[0];
+        self.momentum_y[c] += m * u[1];
+        self.mass_temperature[c] += m * t;
+        self.kinetic_energy[c] += 0.5 * m * (u[0] * u[0] + u[1] * u[1]);
+    }
+}
+
+/// The solver's updated nodal fields for [`Transfer::grid_to_particles`].
+#[derive(Debug, Clone, Copy)]
+pub struct NodeUpdate<'a> {
+    /// New nodal solid velocity `u*_g`, x (m/s).
+    pub velocity_x: &'a [f64],
+    /// New nodal solid velocity `u*_g`, y (m/s).
+    pub velocity_y: &'a [f64],
+    /// New nodal solid temperature (K), or `None` to leave particle temperatures alone.
+    pub temperature: Option<&'a [f64]>,
+}
+
+/// What [`Transfer::grid_to_particles`] did besides the update.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct G2pInfo {
+    /// Particles removed because they left through an open ([`BoundaryCondition::Pressure`])
+    /// side.
+    pub removed: usize,
+    /// Whether the particles were re-sorted by cell afterwards.
+    pub sorted: bool,
+}
+
+/// Workspace of the particle–grid transfers for one grid: geometry, parameters,
+/// boundary kinds and every scratch buffer. Create once; each call reuses its memory.
+///
+/// Generic over the shape function (`S` with `K` support nodes per direction); the
+/// default is the paper's [`Bilinear`].
+#[derive(Debug, Clone)]
+pub struct Transfer<S: ShapeFunction<K> = Bilinear, const K: usize = 2> {
+    grid: Grid,
+    geo: Geometry,
+    shape: S,
+    solid: SolidParams,
+    params: TransferParams,
+    /// Left, right, bottom, top: whether the side is open (a pressure side).
+    open: [bool; 4],
+    nodes: Scatter<8>,
+    cells: Scatter<5>,
+    keys: Vec<u32>,
+    offsets: Vec<usize>,
+    perm: Vec<u32>,
+    scratch: Vec<f64>,
+}
+
+impl Transfer<Bilinear, 2> {
+    /// The workspace for the paper's bilinear shape functions.
+    ///
+    /// # Errors
+    /// [`PicError::BadParameter`] if `solid` or `params` fail their `validate`.
+    pub fn new(
+        grid: &Grid,
+        boundaries: &Boundaries,
+        solid: SolidParams,
+        params: TransferParams,
+    ) -> Result<Self, PicError> {
+        Self::with_shape(grid, boundaries, Bilinear, solid, params)
+    }
+}
+
+impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
+    /// The workspace for shape function `shape`.
+    ///
+    /// # Errors
+    /// [`PicError::BadParameter`] if `solid` or `params` fail their `validate`.
+    pub fn with_shape(
+        grid: &Grid,
+        boundaries: &Boundaries,
+        shape: S,
+        solid: SolidParams,
+        params: TransferParams,
+    ) -> Result<Self, PicError> {
+        solid.validate()?;
+        params.validate()?;
+        let open =
+            Side::ALL.map(|s| matches!(boundaries.side(s), BoundaryCondition::Pressure { .. }));
+        Ok(Self {
+            grid: *grid,
+            geo: Geometry::new(grid),
+            shape,
+            solid,
+            params,
+            open,
+            nodes: Scatter::default(),
+            cells: Scatter::default(),
+            keys: Vec::new(),
+            offsets: Vec::new(),
+            perm: Vec::new(),
+            scratch: Vec::new(),
+        })
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+    /// The solid parameters.
+    pub fn solid(&self) -> &SolidParams {
+        &self.solid
+    }
+    /// Replaces the solid parameters (e.g. temperature-dependent yield).
+    ///
+    /// # Errors
+    /// [`PicError::BadParameter`] if they fail [`SolidParams::validate`].
+    pub fn set_solid(&mut self, solid: SolidParams) -> Result<(), PicError> {
+        solid.validate()?;
+        self.solid = solid;
+        Ok(())
+    }
+    /// The transfer parameters.
+    pub fn params(&self) -> &TransferParams {
+        &self.params
+    }
+
+    /// Particle → node transfer: fills every field of `nodes` (overwriting) with
+    /// `Σ_p (m, m u, m T, V) S_pg`, the velocity (20) and temperature as mass-weighted
+    /// averages, and the stress force (24) `−Σ_p V_p σ'_p·∇S_pg` with
+    /// `σ' = τ + μ2 tr(ε̇) I + 2μ dev(ε̇)` from the stored strain rate.
+    ///
+    /// By the partition of unity `Σ_g S_pg = 1`, `Σ_g mass = Σ_p m_p` and likewise for
+    /// momentum, m·T and volume (to round-off); by `Σ_g ∇S_pg = 0`, `Σ_g force = 0`.
+    ///
+    /// # Panics
+    /// If `nodes` was made for another grid, or a particle lies outside the grid's
+    /// stencil range (NaN positions).
+    pub fn particles_to_grid(&mut self, particles: &Particles, nodes: &mut NodeFields) {
+        let nn = self.grid.n_nodes();
+        assert_eq!(nodes.mass.len(), nn, "NodeFields of another grid");
+        let n = particles.len();
+        let n_chunks = n.div_ceil(CHUNK);
+        let (g, shape) = (self.geo, self.shape);
+        let extent = (K - 1) * (g.row + 1) + 1;
+        let (x, y) = (&particles.x, &particles.y);
+        self.nodes.prepare(n_chunks, |c| {
+            let mut lo = usize::MAX;
+            let mut hi = 0;
+            for p in chunk_range(c, n) {
+                let b = stencil_base(&shape, &g, x[p], y[p]);
+                lo = lo.min(b);
+                hi = hi.max(b);
+            }
+            (lo, hi + extent)
+        });
+        let solid = self.solid;
+        let visc = solid.bulk_viscosity != 0.0 || solid.shear_viscosity != 0.0;
+        self.nodes.windows().enumerate().for_each(|(c, (lo, win))| {
+            let r = chunk_range(c, n);
+            if visc {
+                p2g_chunk::<S, K, true>(&shape, &g, &solid, particles, r, lo, win);
+            } else {
+                p2g_chunk::<S, K, false>(&shape, &g, &solid, particles, r, lo, win);
+            }
+        });
+        let scatter = &self.nodes;
+        (
+            nodes.mass.as_mut_slice().par_chunks_mut(BLOCK),
+            nodes.momentum_x.as_mut_slice().par_chunks_mut(BLOCK),
+            nodes.momentum_y.as_mut_slice().par_chunks_mut(BLOCK),
+            nodes.velocity_x.as_mut_slice().par_chunks_mut(BLOCK),
+            nodes.velocity_y.as_mut_slice().par_chunks_mut(BLOCK),
+            nodes.temperature.as_mut_slice().par_chunks_mut(BLOCK),
+            nodes.volume.as_mut_slice().par_chunks_mut(BLOCK),
+            nodes.force_x.as_mut_slice().par_chunks_mut(BLOCK),
+            nodes.force_y.as_mut_slice().par_chunks_mut(BLOCK),
+        )
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(b, (m, px, py, ux, uy, t, v, fx, fy))| {
+                let mut acc = [[0.0; 8]; BLOCK];
+                let len = m.len();
+                let acc = &mut acc[..len];
+                scatter.gather_block(b * BLOCK, acc);
+                for k in 0..len {
+                    let a = acc[k];
+                    m[k] = a[0];
+                    px[k] = a[1];
+                    py[k] = a[2];
+                    v[k] = a[4];
+                    fx[k] = a[5];
+                    fy[k] = a[6];
+                    if a[0] > 0.0 {
+                        let inv = 1.0 / a[0];
+                        ux[k] = a[1] * inv;
+                        uy[k] = a[2] * inv;
+                        t[k] = a[3] * inv;
+                    } else {
+                        ux[k] = 0.0;
+                        uy[k] = 0.0;
+                        t[k] = 0.0;
+                    }
+                }
+            });
+    }
+
+    /// Node → cell: each node's mass, momentum, m·T and volume are shared equally among
+    /// the cells around it (¼ each inside, ½ on an edge, all of it at a corner), so the
+    /// cell sums equal the node sums and hence the particle sums exactly in exact
+    /// arithmetic (conservative). Smooth: a particle's mass reaches the 3 × 3 cells around
+    /// it with weights linear in its position, so θs does not jump when it crosses a
+    /// cell edge. Overwrites `cells`.
+    ///
+    /// # Panics
+    /// If the fields belong to another grid.
+    pub fn nodes_to_cells(&self, nodes: &NodeFields, cells: &mut CellFields) {
+        let grid = self.grid;
+        assert_eq!(
+            nodes.mass.len(),
+            grid.n_nodes(),
+            "NodeFields of another grid"
+        );
+        assert_eq!(
+            cells.mass.len(),
+            grid.n_cells(),
+            "CellFields of another grid"
+        );
+        let (nx, ny) = (grid.nx(), grid.ny());
+        let share = |i: usize, n: usize| if i == 0 || i == n { 1.0 } else { 0.5 };
+        (
+            cells.mass.as_mut_slice().par_chunks_mut(nx),
+            cells.momentum_x.as_mut_slice().par_chunks_mut(nx),
+            cells.momentum_y.as_mut_slice().par_chunks_mut(nx),
+            cells.temperature.as_mut_slice().par_chunks_mut(nx),
+            cells.volume.as_mut_slice().par_chunks_mut(nx),
+        )
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(j, (m, px, py, t, v))| {
+                for i in 0..nx {
+                    let c = grid.cell(i, j);
+                    let mut acc = [0.0; 5];
+                    for (k, nd) in grid.cell_nodes(c).into_iter().enumerate() {
+                        let (ni, nj) = (i + (k & 1), j + (k >> 1));
+                        // 1 / (number of cells sharing the node).
+                        let w = share(ni, nx) * share(nj, ny);
+                        let mass = nodes.mass[nd];
+                        acc[0] += w * mass;
+                        acc[1] += w * nodes.momentum_x[nd];
+                        acc[2] += w * nodes.momentum_y[nd];
+                        acc[3] += w * mass * nodes.temperature[nd];
+                        acc[4] += w * nodes.volume[nd];
+                    }
+                    m[i] = acc[0];
+                    px[i] = acc[1];
+                    py[i] = acc[2];
+                    t[i] = if acc[0] > 0.0 { acc[3] / acc[0] } else { 0.0 };
+                    v[i] = acc[4];
+                }
+            });
+    }
+
+    /// Particle → cell, nearest cell: each particle's mass, momentum, m·T and volume go
+    /// to the cell holding it. Exactly conservative and local, but θs jumps when a
+    /// particle crosses a cell edge. Overwrites `cells`.
+    ///
+    /// # Panics
+    /// If `cells` belongs to another grid.
+    pub fn particles_to_cells(&mut self, particles: &Particles, cells: &mut CellFields) {
+        assert_eq!(
+            cells.mass.len(),
+            self.grid.n_cells(),
+            "CellFields of another grid"
+        );
+        let n = particles.len();
+        let g = self.geo;
+        let p = particles;
+        self.cells
+            .prepare(n.div_ceil(CHUNK), |c| cell_bounds(&g, p, chunk_range(c, n)));
+        self.cells.windows().enumerate().for_each(|(c, (lo, win))| {
+            for k in chunk_range(c, n) {
+                let e = &mut win[g.cell_of(p.x[k], p.y[k]) - lo];
+                let m = p.mass[k];
+                e[0] += m;
+                e[1] += m * p.vx[k];
+                e[2] += m * p.vy[k];
+                e[3] += m * p.temperature[k];
+                e[4] += p.volume[k];
+            }
+        });
+        let scatter = &self.cells;
+        (
+            cells.mass.as_mut_slice().par_chunks_mut(BLOCK),
+            cells.momentum_x.as_mut_slice().par_chunks_mut(BLOCK),
+            cells.momentum_y.as_mut_slice().par_chunks_mut(BLOCK),
+            cells.temperature.as_mut_slice().par_chunks_mut(BLOCK),
+            cells.volume.as_mut_slice().par_chunks_mut(BLOCK),
+        )
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(b, (m, px, py, t, v))| {
+                let mut acc = [[0.0; 5]; BLOCK];
+                let acc = &mut acc[..m.len()];
+                scatter.gather_block(b * BLOCK, acc);
+                for (k, a) in acc.iter().enumerate() {
+                    m[k] = a[0];
+                    px[k] = a[1];
+                    py[k] = a[2];
+                    t[k] = if a[0] > 0.0 { a[3] / a[0] } else { 0.0 };
+                    v[k] = a[4];
+                }
+            });
+    }
+
+    /// Node → particle update, fused in one pass per particle:
+    /// 1. velocity, FLIP increment (19) with PIC blend α:
+    ///    `u_p ← (1−α)(u_p + Σ (u*_g − u_g) S) + α Σ u*_g S`, `u_g = nodes.velocity`;
+    /// 2. temperature likewise, if `update.temperature` is given (old = `nodes.temperature`);
+    /// 3. strain rate (21) from `u*`: `ε̇ = sym Σ u*_g ⊗ ∇S`, stored on the particle;
+    /// 4. deviatoric stress (22) with the von Mises cap (23);
+    /// 5. position `x_p ← x_p + Δt Σ u*_g S`;
+    /// 6. boundaries: a particle beyond a wall side is put back on the wall (its
+    ///    coordinate clamped; velocity untouched — the grid's wall condition is what
+    ///    stops the solid); a particle beyond an open (pressure) side is removed and its
+    ///    mass, momentum, m·T and kinetic energy are added to `outflow` in the boundary
+    ///    cell it left through;
+    /// 7. if more than `sort_threshold` of the particles are out of cell order, they are
+    ///    re-sorted by cell (stable), see [`Transfer::sort_particles`].
+    ///
+    /// `nodes` must be the output of [`Transfer::particles_to_grid`] for these particles.
+    ///
+    /// # Panics
+    /// If a nodal field has the wrong length.
+    pub fn grid_to_particles(
+        &mut self,
+        particles: &mut Particles,
+        nodes: &NodeFields,
+        update: &NodeUpdate<'_>,
+        dt: f64,
+        outflow: &mut CellSums,
+    ) -> G2pInfo {
+        let nn = self.grid.n_nodes();
+        assert_eq!(nodes.velocity_x.len(), nn, "NodeFields of another grid");
+        assert_eq!(
+            update.velocity_x.len(),
+            nn,
+            "velocity_x must be a node field"
+        );
+        assert_eq!(
+            update.velocity_y.len(),
+            nn,
+            "velocity_y must be a node field"
+        );
+        if let Some(t) = update.temperature {
+            assert_eq!(t.len(), nn, "temperature must be a node field");
+        }
+        let ctx = G2p {
+            g: self.geo,
+            shape: self.shape,
+            solid: self.solid,
+            alpha: self.params.pic_blend,
+            dt,
+            open: self.open,
+            old_vx: &nodes.velocity_x,
+            old_vy: &nodes.velocity_y,
+            new_vx: update.velocity_x,
+            new_vy: update.velocity_y,
+            old_t: &nodes.temperature,
+            new_t: update.temperature.unwrap_or(&[]),
+        };
+        let temp = update.temperature.is_some();
+        let (escaped, disorder) = particles
+            .par_chunks_mut(CHUNK)
+            .map(|ch| {
+                if temp {
+                    ctx.chunk::<true, K>(ch)
+                } else {
+                    ctx.chunk::<false, K>(ch)
+                }
+            })
+            .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        let mut info = G2pInfo::default();
+        if escaped > 0 {
+            let g = self.geo;
+            let before = particles.len();
+            particles.retain(
+                |p, k| g.contains(p.x[k], p.y[k]),
+                |p, k| {
+                    let c = g.cell_of(p.x[k], p.y[k]);
+                    outflow.add(c, p.mass[k], [p.vx[k], p.vy[k]], p.temperature[k]);
+                },
+            );
+            info.removed = before - particles.len();
+        }
+        if disorder as f64 > self.params.sort_threshold * particles.len() as f64 {
+            self.sort_particles(particles);
+            info.sorted = true;
+        }
+        info
+    }
+
+    /// Sorts the particles by cell (row-major cell index; stable, so equal-cell
+    /// particles keep their order). Deterministic; allocation-free after the first
+    /// call at this particle count.
+    pub fn sort_particles(&mut self, particles: &mut Particles) {
+        let n = particles.len();
+        let g = self.geo;
+        self.keys.resize(n, 0);
+        {
+            let (x, y) = (&particles.x, &particles.y);
+            self.keys
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(CHUNK)
+                .for_each(|(p, k)| *k = g.cell_of(x[p], y[p]) as u32);
+        }
+        if self.keys.windows(2).all(|w| w[0] <= w[1]) {
+            return;
+        }
+        let nc = self.grid.n_cells();
+        self.offsets.clear();
+        self.offsets.resize(nc + 1, 0);
+        for &k in &self.keys {
+            self.offsets[k as usize + 1] += 1;
+        }
+        for c in 0..nc {
+            self.offsets[c + 1] += self.offsets[c];
+        }
+        self.perm.resize(n, 0);
+        for (p, &k) in self.keys.iter().enumerate() {
+            let slot = &mut self.offsets[k as usize];
+            self.perm[*slot] = p as u32;
+            *slot += 1;
+        }
+        let (perm, scratch) = (&self.perm, &mut self.scratch);
+        particles.for_each_array_mut(|a| {
+            scratch.resize(n, 0.0);
+            scratch
+                .par_iter_mut()
+                .zip(perm.par_iter())
+                .with_min_len(CHUNK)
+                .for_each(|(s, &q)| *s = a[q as usize]);
+            std::mem::swap(a, scratch);
+        });
+    }
+
+    /// The geometry and cell scatter, for the burn module.
+    pub(crate) fn cell_scatter(&mut self) -> (&Geometry, &mut Scatter<5>) {
+        (&self.geo, &mut self.cells)
+    }
+}
+
+/// The entity range `lo..hi` of the cells holding particles `r`.
+pub(crate) fn cell_bounds(
+    g: &Geometry,
+    p: &Particles,
+    r: std::ops::Range<usize>,
+) -> (usize, usize) {
+    let mut lo = usize::MAX;
+    let mut hi = 0;
+    for k in r {
+        let c = g.cell_of(p.x[k], p.y[k]);
+        lo = lo.min(c);
+        hi = hi.max(c);
+    }
+    (lo, hi + 1)
+}
+
+/// P2G of one chunk into its window (`lo` = node index of the window's first slot).
+/// Slot layout: m, m·ux, m·uy, m·T, V, fx, fy, (unused).
+#[inline(always)]
+fn p2g_chunk<S: ShapeFunction<K>, const K: usize, const VISC: bool>(
+    shape: &S,
+    g: &Geometry,
+    solid: &SolidParams,
+    p: &Particles,
+    r: std::ops::Range<usize>,
+    lo: usize,
+    win: &mut [[f64; 8]],
+) {
+    let n = r.len();
+    let x = &p.x[r.clone()];
+    let y = &p.y[r.clone()][..n];
+    let vx = &p.vx[r.clone()][..n];
+    let vy = &p.vy[r.clone()][..n];
+    let mass = &p.mass[r.clone()][..n];
+    let vol = &p.volume[r.clone()][..n];
+    let temp = &p.temperature[r.clone()][..n];
+    let txx = &p.tau_xx[r.clone()][..n];
+    let txy = &p.tau_xy[r.clone()][..n];
+    let tyy = &p.tau_yy[r.clone()][..n];
+    let exx = &p.strain_rate_xx[r.clone()][..n];
+    let exy = &p.strain_rate_xy[r.clone()][..n];
+    let eyy = &p.strain_rate_yy[r][..n];
+    let row = g.row;
+    for k in 0..n {
+        let st = stencil(shape, g, x[k], y[k]);
+        let m = mass[k];
+        let (mux, muy, mt, v) = (m * vx[k], m * vy[k], m * temp[k], vol[k]);
+        let mut s = [txx[k], txy[k], tyy[k]];
+        if VISC {
+            let e = stress::viscous(
+                [exx[k], exy[k], eyy[k]],
+                solid.bulk_viscosity,
+                solid.shear_viscosity,
+            );
+            s = [s[0] + e[0], s[1] + e[1], s[2] + e[2]];
+        }
+        let (sxx, sxy, syy) = (-v * s[0], -v * s[1], -v * s[2]);
+        let base = st.base[0] + row * st.base[1] - lo;
+        for b in 0..K {
+            let slots = &mut win[base + b * row..][..K];
+            let (wyb, gyb) = (st.wy[b], st.gy[b]);
+            for a in 0..K {
+                let w = st.wx[a] * wyb;
+                let dx = st.gx[a] * wyb;
+                let dy = st.wx[a] * gyb;
+                let e = &mut slots[a];
+                e[0] += m * w;
+                e[1] += mux * w;
+                e[2] += muy * w;
+                e[3] += mt * w;
+                e[4] += v * w;
+                e[5] += sxx * dx + sxy * dy;
+                e[6] += sxy * dx + syy * dy;
+            }
+        }
+    }
+}
+
+/// Everything a G2P chunk needs, shared by all chunks.
+struct G2p<'a, S> {
+    g: Geometry,
+    shape: S,
+    solid: SolidParams,
+    alpha: f64,
+    dt: f64,
+    open: [bool; 4],
+    old_vx: &'a [f64],
+    old_vy: &'a [f64],
+    new_vx: &'a [f64],
+    new_vy: &'a [f64],
+    old_t: &'a [f64],
+    new_t: &'a [f64],
+}
+
+impl<S> G2p<'_, S> {
+    /// Updates one chunk; returns (particles beyond an open side, particles out of cell
+    /// order after the move).
+    #[inline(always)]
+    fn chunk<const TEMP: bool, const K: usize>(
+        &self,
+        c: crate::particles::ChunkMut<'_>,
+    ) -> (usize, usize)
+    where
+        S: ShapeFunction<K>,
+    {
+        let g = &self.g;
+        let row = g.row;
+        let n = c.x.len();
+        let (x, y) = (c.x, &mut c.y[..n]);
+        let (vx, vy) = (&mut c.vx[..n], &mut c.vy[..n]);
+        let temp = &mut c.temperature[..n];
+        let (txx, txy, tyy) = (&mut c.tau_xx[..n], &mut c.tau_xy[..n], &mut c.tau_yy[..n]);
+        let (exx, exy, eyy) = (&mut c.exx[..n], &mut c.exy[..n], &mut c.eyy[..n]);
+        let (alpha, beta) = (self.alpha, 1.0 - self.alpha);
+        let dt = self.dt;
+        let (gm, y_cap) = (self.solid.shear_modulus, self.solid.yield_stress);
+        let mut escaped = 0;
+        let mut disorder = 0;
+        let mut prev_cell = 0;
+        for k in 0..n {
+            let st = stencil(&self.shape, g, x[k], y[k]);
+            let base = st.base[0] + row * st.base[1];
+            let mut un = [0.0; 2];
+            let mut du = [0.0; 2];
+            let mut l = [0.0; 4];
+            let mut tn = 0.0;
+            let mut dtemp = 0.0;
+            for b in 0..K {
+                let o = base + b * row;
+                let ovx = &self.old_vx[o..][..K];
+                let ovy = &self.old_vy[o..][..K];
+                let nvx = &self.new_vx[o..][..K];
+                let nvy = &self.new_vy[o..][..K];
+                let (wyb, gyb) = (st.wy[b], st.gy[b]);
+                for a in 0..K {
+                    let w = st.wx[a] * wyb;
+                    let dx = st.gx[a] * wyb;
+                    let dy = st.wx[a] * gyb;
+                    let (ux, uy) = (nvx[a], nvy[a]);
+                    un[0] += ux * w;
+                    un[1] += uy * w;
+                    du[0] += (ux - ovx[a]) * w;
+                    du[1] += (uy - ovy[a]) * w;
+                    l[0] += ux * dx;
+                    l[1] += ux * dy;
+                    l[2] += uy * dx;
+                    l[3] += uy * dy;
+                }
+                if TEMP {
+                    let ot = &self.old_t[o..][..K];
+                    let nt = &self.new_t[o..][..K];
+                    for a in 0..K {
+                        let w = st.wx[a] * wyb;
+                        tn += nt[a] * w;
+                        dtemp += (nt[a] - ot[a]) * w;
+                    }
+                }
+            }
+            vx[k] = beta * (vx[k] + du[0]) + alpha * un[0];
+            vy[k] = beta * (vy[k] + du[1]) + alpha * un[1];
+            if TEMP {
+                temp[k] = beta * (temp[k] + dtemp) + alpha * tn;
+            }
+            let eps = [l[0], 0.5 * (l[1] + l[2]), l[3]];
+            exx[k] = eps[0];
+            exy[k] = eps[1];
+            eyy[k] = eps[2];
+            let t = stress::update_deviatoric([txx[k], txy[k], tyy[k]], eps, gm, y_cap, dt);
+            txx[k] = t[0];
+            txy[k] = t[1];
+            tyy[k] = t[2];
+            let mut xn = x[k] + dt * un[0];
+            let mut yn = y[k] + dt * un[1];
+            let mut out = false;
+            if xn < g.x0 {
+                if self.open[0] {
+                    out = true;
+                } else {
+                    xn = g.x0;
+                }
+            } else if xn > g.x1 {
+                if self.open[1] {
+                    out = true;
+                } else {
+                    xn = g.x1;
+                }
+            }
+            if yn < g.y0 {
+                if self.open[2] {
+                    out = true;
+                } else {
+                    yn = g.y0;
+                }
+            } else if yn > g.y1 {
+                if self.open[3] {
+                    out = true;
+                } else {
+                    yn = g.y1;
+                }
+            }
+            x[k] = xn;
+            y[k] = yn;
+            escaped += out as usize;
+            let cell = g.cell_of(xn, yn);
+            disorder += (cell < prev_cell) as usize;
+            prev_cell = cell;
+        }
+        (escaped, disorder)
+    }
+}
