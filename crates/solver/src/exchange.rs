@@ -150,6 +150,10 @@ pub struct ExchangeParams {
     /// Largest number of sub-step attempts (accepted and rejected) per call; beyond it
     /// [`ExchangeError::TooManySubsteps`] is returned. Default 4000.
     pub max_substeps: u32,
+    /// A burning solid whose mass would fall below this fraction of the cell's mass
+    /// `Ms + Mg` burns completely in that sub-step (floor of the vanishing phase: the
+    /// pore-burning term (16) diverges as θs → 0). Dimensionless, in [0, 1). Default 1e-12.
+    pub vanishing_solid_fraction: f64,
 }
 
 impl Default for ExchangeParams {
@@ -159,6 +163,7 @@ impl Default for ExchangeParams {
             max_burn_fraction: 0.05,
             reaction_activity_threshold: 1e-6,
             max_substeps: 4000,
+            vanishing_solid_fraction: 1e-12,
         }
     }
 }
@@ -194,6 +199,12 @@ impl ExchangeParams {
                 f64::from(self.max_substeps),
                 self.max_substeps >= 1,
                 "an integer >= 1",
+            ),
+            (
+                "vanishing_solid_fraction",
+                self.vanishing_solid_fraction,
+                (0.0..1.0).contains(&self.vanishing_solid_fraction),
+                "a value in [0, 1)",
             ),
         ];
         for (field, value, ok, expected) in checks {
@@ -357,6 +368,8 @@ struct Frame {
     /// Source powers `q V`, W/m.
     power_s: f64,
     power_g: f64,
+    /// Solid mass below which a burning solid burns out, kg/m.
+    vanishing_mass: f64,
 }
 
 /// Coefficients frozen over a sub-step.
@@ -453,7 +466,12 @@ fn coefficients<L: ExchangeLaws + ?Sized>(
 #[inline]
 fn advance(material: &Material, frame: &Frame, s: &Sub, c: Coefficients, h: f64) -> Trial {
     let burnt = if c.rate > 0.0 {
-        s.ms * -(-c.rate * h).exp_m1()
+        let b = s.ms * -(-c.rate * h).exp_m1();
+        if s.ms - b < frame.vanishing_mass {
+            s.ms
+        } else {
+            b
+        }
     } else {
         0.0
     };
@@ -649,6 +667,7 @@ pub fn integrate_cell<L: ExchangeLaws + ?Sized>(
         rho_s0: material.solid_density(input.pressure, input.solid_temperature),
         power_s: input.solid_heating * input.volume,
         power_g: input.gas_heating * input.volume,
+        vanishing_mass: params.vanishing_solid_fraction * (input.solid_mass + input.gas_mass),
     };
     let mut s = Sub {
         ms: input.solid_mass,
@@ -810,6 +829,7 @@ mod tests {
             rho_s0: PBX9501.solid_density(50.33e6, 300.0),
             power_s: 0.0,
             power_g: 0.0,
+            vanishing_mass: 0.0,
         }
     }
 
