@@ -10,12 +10,12 @@
 //! coefficients mean is in `model.rs`.
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::matrix_free::conjugate_gradient::{self, CgParams};
 use faer::matrix_free::{InitialGuessStatus, LinOp, Precond};
-use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::reborrow::ReborrowMut;
 use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymbolicCholesky};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::reborrow::ReborrowMut;
 use faer::{Conj, MatMut, MatRef, Par, Side};
 use serde::{Deserialize, Serialize};
 
@@ -337,7 +337,8 @@ impl PressureSystem {
                 }
             }
             let n = self.len();
-            let sym = SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
+            let sym =
+                SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
             let mat = SparseColMatRef::new(sym, &self.values);
             let stack = MemStack::new(&mut self.direct_stack);
             let llt = self
@@ -389,8 +390,16 @@ impl PressureSystem {
             let out = MatMut::from_column_major_slice_mut(&mut self.x, n, 1);
             let b = MatRef::from_column_major_slice(rhs, n, 1);
             let stack = MemStack::new(&mut self.cg_stack);
-            let res =
-                conjugate_gradient::conjugate_gradient(out, pre, op, b, params, |_| {}, Par::Seq, stack);
+            let res = conjugate_gradient::conjugate_gradient(
+                out,
+                pre,
+                op,
+                b,
+                params,
+                |_| {},
+                Par::Seq,
+                stack,
+            );
             match res {
                 Ok(info) => {
                     rhs.copy_from_slice(&self.x);

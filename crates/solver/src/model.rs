@@ -1,0 +1,1505 @@
+//! [`Model`]: the state of one two-phase simulation and its coupled time step.
+//!
+//! Layout (MPM-ICE): pressure, gas mass, gas temperature and gas velocity at cell
+//! centres; the solid on particles with nodal velocities (ignis-pic), gathered to cells
+//! for the exchange, the drag and the pressure equation; face-normal transport
+//! velocities on faces. See docs/numerics.md "The coupled time step (ignis-solver)".
+
+use std::time::Instant;
+
+use ignis_grid::{Boundaries, BoundaryCondition, Grid, Side};
+use ignis_laws::Material;
+use serde::{Deserialize, Serialize};
+
+use crate::exchange::{integrate_cell, ExchangeInput, ExchangeLaws, LocalState};
+use crate::params::{
+    Advection, DtLimit, Params, Quantity, ReactionModel, SetupError, StageSeconds, StepError,
+    StepInfo,
+};
+use crate::pressure::PressureSystem;
+use crate::solid::SolidPhase;
+
+/// Initial (and checkpointed) cell state of the gas and the pressure.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GasState {
+    /// Pressure per cell, Pa.
+    pub pressure: Vec<f64>,
+    /// Gas temperature per cell, K.
+    pub temperature: Vec<f64>,
+    /// Gas mass per cell per unit depth, kg/m.
+    pub mass: Vec<f64>,
+    /// Gas velocity x per cell, m/s.
+    pub velocity_x: Vec<f64>,
+    /// Gas velocity y per cell, m/s.
+    pub velocity_y: Vec<f64>,
+}
+
+impl GasState {
+    /// A uniform gas state filling the fraction `theta_g` of every cell at pressure `p`
+    /// (Pa), temperature `t` (K) and velocity `u` (m/s).
+    pub fn uniform(
+        grid: &Grid,
+        material: &Material,
+        theta_g: f64,
+        p: f64,
+        t: f64,
+        u: [f64; 2],
+    ) -> Self {
+        let n = grid.n_cells();
+        let m = theta_g * material.gas_density(p, t) * grid.cell_volume();
+        Self {
+            pressure: vec![p; n],
+            temperature: vec![t; n],
+            mass: vec![m; n],
+            velocity_x: vec![u[0]; n],
+            velocity_y: vec![u[1]; n],
+        }
+    }
+}
+
+/// Conservation budgets (per unit depth), cumulative since the model was built.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Budgets {
+    /// Total solid mass now, kg/m.
+    pub solid_mass: f64,
+    /// Total gas mass now, kg/m.
+    pub gas_mass: f64,
+    /// Gas mass that has left through the boundaries (net, outflow positive), kg/m.
+    pub gas_outflow: f64,
+    /// Solid mass that has left through the boundaries, kg/m.
+    pub solid_outflow: f64,
+    /// Enthalpy content `Σ (Ms hs + Mg hg)` now, J/m.
+    pub enthalpy: f64,
+    /// Kinetic energy of both phases now, J/m.
+    pub kinetic_energy: f64,
+    /// Cumulative pressure work on the gas `Σ θg V (Δp + Δt ug·∇p)` (the `θg Dp/Dt` term
+    /// of (9), decision A10), J/m.
+    pub pressure_work: f64,
+    /// Cumulative energy added by the heat sources, J/m.
+    pub source_energy: f64,
+    /// Cumulative enthalpy that has left through the boundaries (net), J/m.
+    pub enthalpy_outflow: f64,
+    /// Initial enthalpy content, J/m.
+    pub enthalpy_initial: f64,
+}
+
+impl Budgets {
+    /// The energy balance of the model's enthalpy equations (8), (9):
+    /// `enthalpy − enthalpy_initial − pressure_work − source_energy + enthalpy_outflow`,
+    /// J/m; zero up to round-off and the outer-iteration tolerance.
+    pub fn energy_imbalance(&self) -> f64 {
+        self.enthalpy - self.enthalpy_initial - self.pressure_work - self.source_energy
+            + self.enthalpy_outflow
+    }
+}
+
+/// Cell fields derived at the end of every step (for output).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CellView {
+    /// Gas volume fraction θg.
+    pub theta_g: Vec<f64>,
+    /// Gas density ρg, kg/m³.
+    pub density_gas: Vec<f64>,
+    /// Solid density ρs (EOS at the cell pressure and solid temperature), kg/m³.
+    pub density_solid: Vec<f64>,
+    /// Solid temperature (mass-weighted from the nodes), K; the gas temperature where no
+    /// solid is.
+    pub temperature_solid: Vec<f64>,
+    /// Solid mass per cell, kg/m.
+    pub solid_mass: Vec<f64>,
+    /// Solid velocity x (cell average of the nodal momentum), m/s.
+    pub velocity_solid_x: Vec<f64>,
+    /// Solid velocity y, m/s.
+    pub velocity_solid_y: Vec<f64>,
+    /// Effective reaction rate R of the last step, 1/s.
+    pub reaction_rate: Vec<f64>,
+}
+
+impl CellView {
+    fn new(n: usize) -> Self {
+        Self {
+            theta_g: vec![1.0; n],
+            density_gas: vec![0.0; n],
+            density_solid: vec![0.0; n],
+            temperature_solid: vec![0.0; n],
+            solid_mass: vec![0.0; n],
+            velocity_solid_x: vec![0.0; n],
+            velocity_solid_y: vec![0.0; n],
+            reaction_rate: vec![0.0; n],
+        }
+    }
+}
+
+/// Everything needed to continue a run bit for bit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// Model time, s.
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Gas state.
+    pub gas: GasState,
+    /// Solid particles.
+    pub particles: ignis_pic::Particles,
+    /// Budgets.
+    pub budgets: Budgets,
+    /// Heat source on the solid per cell, W/m³.
+    pub heat_solid: Vec<f64>,
+    /// Heat source on the gas per cell, W/m³.
+    pub heat_gas: Vec<f64>,
+}
+
+/// Mass below which a phase counts as absent in a cell: this fraction of the cell
+/// volume times 1 kg/m³ (vanishing phases).
+const MASS_FLOOR: f64 = 1e-14;
+
+/// Scratch for one step: allocated once, sized by the grid.
+#[derive(Debug)]
+struct Work {
+    // cells
+    ms: Vec<f64>,
+    ts: Vec<f64>,
+    usx: Vec<f64>,
+    usy: Vec<f64>,
+    mg1: Vec<f64>,
+    hg1: Vec<f64>,
+    tg1: Vec<f64>,
+    ms1: Vec<f64>,
+    ts1: Vec<f64>,
+    burnt: Vec<f64>,
+    carried: Vec<f64>,
+    rate: Vec<f64>,
+    ugx1: Vec<f64>,
+    ugy1: Vec<f64>,
+    theta_g0: Vec<f64>,
+    rho_g: Vec<f64>,
+    rho_s: Vec<f64>,
+    uhgx: Vec<f64>,
+    uhgy: Vec<f64>,
+    uhsx: Vec<f64>,
+    uhsy: Vec<f64>,
+    beta_g: Vec<f64>,
+    beta_s: Vec<f64>,
+    p: Vec<f64>,
+    gpx: Vec<f64>,
+    gpy: Vec<f64>,
+    mg_new: Vec<f64>,
+    hg_new: Vec<f64>,
+    ms_new: Vec<f64>,
+    tg_new: Vec<f64>,
+    resid: Vec<f64>,
+    rhs: Vec<f64>,
+    momx: Vec<f64>,
+    momy: Vec<f64>,
+    qg: Vec<f64>,
+    qs: Vec<f64>,
+    sqx_g: Vec<f64>,
+    sqy_g: Vec<f64>,
+    sqx_s: Vec<f64>,
+    sqy_s: Vec<f64>,
+    jdiag: Vec<f64>,
+    // faces (x then y): mass flux (kg/s per m), enthalpy flux, momentum fluxes,
+    // solid mass flux, face velocities
+    fxg: Vec<f64>,
+    fxh: Vec<f64>,
+    fxmx: Vec<f64>,
+    fxmy: Vec<f64>,
+    fxs: Vec<f64>,
+    uxg: Vec<f64>,
+    uxs: Vec<f64>,
+    fyg: Vec<f64>,
+    fyh: Vec<f64>,
+    fymx: Vec<f64>,
+    fymy: Vec<f64>,
+    fys: Vec<f64>,
+    uyg: Vec<f64>,
+    uys: Vec<f64>,
+    // boundary outflow of this evaluation
+    out_gas: f64,
+    out_enthalpy: f64,
+    max_dtemp: f64,
+}
+
+impl Work {
+    fn new(grid: &Grid) -> Self {
+        let n = grid.n_cells();
+        let nxf = grid.n_xfaces();
+        let nyf = grid.n_yfaces();
+        let c = || vec![0.0; n];
+        let fx = || vec![0.0; nxf];
+        let fy = || vec![0.0; nyf];
+        Self {
+            ms: c(),
+            ts: c(),
+            usx: c(),
+            usy: c(),
+            mg1: c(),
+            hg1: c(),
+            tg1: c(),
+            ms1: c(),
+            ts1: c(),
+            burnt: c(),
+            carried: c(),
+            rate: c(),
+            ugx1: c(),
+            ugy1: c(),
+            theta_g0: c(),
+            rho_g: c(),
+            rho_s: c(),
+            uhgx: c(),
+            uhgy: c(),
+            uhsx: c(),
+            uhsy: c(),
+            beta_g: c(),
+            beta_s: c(),
+            p: c(),
+            gpx: c(),
+            gpy: c(),
+            mg_new: c(),
+            hg_new: c(),
+            ms_new: c(),
+            tg_new: c(),
+            resid: c(),
+            rhs: c(),
+            momx: c(),
+            momy: c(),
+            qg: c(),
+            qs: c(),
+            sqx_g: c(),
+            sqy_g: c(),
+            sqx_s: c(),
+            sqy_s: c(),
+            jdiag: c(),
+            fxg: fx(),
+            fxh: fx(),
+            fxmx: fx(),
+            fxmy: fx(),
+            fxs: fx(),
+            uxg: fx(),
+            uxs: fx(),
+            fyg: fy(),
+            fyh: fy(),
+            fymx: fy(),
+            fymy: fy(),
+            fys: fy(),
+            uyg: fy(),
+            uys: fy(),
+            out_gas: 0.0,
+            out_enthalpy: 0.0,
+            max_dtemp: 0.0,
+        }
+    }
+}
+
+/// The laws of the exchange integrator chosen by [`Params::reaction`] and
+/// [`Params::heat_exchange`], with the cell's coupling factor.
+struct CellLaws<'a> {
+    material: &'a Material,
+    slip: f64,
+    coupling: f64,
+    reaction: ReactionModel,
+    heat_exchange: bool,
+}
+
+impl ExchangeLaws for CellLaws<'_> {
+    fn heat_exchange_coefficient(&self, s: &LocalState) -> f64 {
+        if !self.heat_exchange {
+            return 0.0;
+        }
+        let m = self.material;
+        let t_select = m.regime_temperature(s.solid_temperature, s.gas_temperature);
+        let rho_g = m.gas_density(s.pressure, s.gas_temperature);
+        self.coupling * m.heat_exchange_coefficient(t_select, s.theta_g, rho_g, self.slip)
+    }
+    fn reaction_rate(&self, s: &LocalState) -> f64 {
+        match self.reaction {
+            ReactionModel::PoreBurning => {
+                let tg = s.theta_g.clamp(0.0, 1.0 - 1e-12);
+                self.material
+                    .reaction_rate(s.solid_temperature, s.gas_temperature, tg)
+            }
+            ReactionModel::ArrheniusOnly => self.material.arrhenius_rate(s.solid_temperature),
+            ReactionModel::Constant(r) => r,
+            ReactionModel::Inert => 0.0,
+        }
+    }
+}
+
+/// One two-phase simulation: grid, boundaries, material, numerical parameters, state,
+/// and all work space of the step.
+#[derive(Debug)]
+pub struct Model {
+    grid: Grid,
+    boundaries: Boundaries,
+    material: Material,
+    params: Params,
+    coupling: Vec<f64>,
+    time: f64,
+    steps: u64,
+    gas: GasState,
+    solid: SolidPhase,
+    budgets: Budgets,
+    heat_solid: Vec<f64>,
+    heat_gas: Vec<f64>,
+    view: CellView,
+    system: PressureSystem,
+    w: Work,
+}
+
+#[inline]
+fn van_leer(a: f64, b: f64) -> f64 {
+    if a * b <= 0.0 {
+        0.0
+    } else {
+        2.0 * a * b / (a + b)
+    }
+}
+
+impl Model {
+    /// Builds a model.
+    ///
+    /// `gas` gives pressure, gas temperature, gas mass and velocity per cell;
+    /// `particles` the solid (may be empty for a gas-only problem). The gas mass of a
+    /// consistent initial state is `(1 − θs) ρg(p, Tg) V` with `θs` the particles'
+    /// volume per cell; the first step's pressure equation absorbs any mismatch.
+    ///
+    /// # Errors
+    /// [`SetupError`] for invalid parameters, boundaries, material, state or particles.
+    pub fn new(
+        grid: Grid,
+        boundaries: Boundaries,
+        material: Material,
+        params: Params,
+        gas: GasState,
+        particles: ignis_pic::Particles,
+    ) -> Result<Self, SetupError> {
+        params.validate()?;
+        boundaries
+            .validate()
+            .map_err(|(field, message)| SetupError::InvalidBoundary { field, message })?;
+        material
+            .validate()
+            .map_err(|e| SetupError::InvalidMaterial(e.to_string()))?;
+        let n = grid.n_cells();
+        for (field, v, positive) in [
+            ("pressure", &gas.pressure, true),
+            ("temperature", &gas.temperature, true),
+            ("mass", &gas.mass, false),
+            ("velocity_x", &gas.velocity_x, false),
+            ("velocity_y", &gas.velocity_y, false),
+        ] {
+            if v.len() != n {
+                return Err(SetupError::InvalidState {
+                    field: field.into(),
+                    message: format!("has {} values, the grid has {n} cells", v.len()),
+                });
+            }
+            if let Some((c, x)) = v.iter().enumerate().find(|(_, x)| {
+                !x.is_finite() || (positive && **x <= 0.0) || (field == "mass" && **x < 0.0)
+            }) {
+                return Err(SetupError::InvalidState {
+                    field: field.into(),
+                    message: format!("value {x} in cell {c} is invalid"),
+                });
+            }
+        }
+        let solid = SolidPhase::new(&grid, &boundaries, &material, particles)?;
+        let coupling = boundaries.coupling_factors(&grid).into_vec();
+        let mut model = Self {
+            system: PressureSystem::new(grid.nx(), grid.ny()),
+            w: Work::new(&grid),
+            view: CellView::new(n),
+            heat_solid: vec![0.0; n],
+            heat_gas: vec![0.0; n],
+            budgets: Budgets::default(),
+            grid,
+            boundaries,
+            material,
+            params,
+            coupling,
+            time: 0.0,
+            steps: 0,
+            gas,
+            solid,
+        };
+        model.refresh_view();
+        model.budgets.enthalpy_initial = model.budgets.enthalpy;
+        Ok(model)
+    }
+
+    /// Restores a model from a checkpoint taken on the same grid, boundaries,
+    /// material and parameters.
+    ///
+    /// # Errors
+    /// As [`Model::new`].
+    pub fn from_checkpoint(
+        grid: Grid,
+        boundaries: Boundaries,
+        material: Material,
+        params: Params,
+        checkpoint: Checkpoint,
+    ) -> Result<Self, SetupError> {
+        let mut m = Self::new(
+            grid,
+            boundaries,
+            material,
+            params,
+            checkpoint.gas,
+            checkpoint.particles,
+        )?;
+        m.time = checkpoint.time;
+        m.steps = checkpoint.steps;
+        m.heat_solid = checkpoint.heat_solid;
+        m.heat_gas = checkpoint.heat_gas;
+        m.budgets = checkpoint.budgets;
+        m.refresh_view();
+        Ok(m)
+    }
+
+    /// The full state for a bit-exact restart.
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            time: self.time,
+            steps: self.steps,
+            gas: self.gas.clone(),
+            particles: self.solid.particles().clone(),
+            budgets: self.budgets,
+            heat_solid: self.heat_solid.clone(),
+            heat_gas: self.heat_gas.clone(),
+        }
+    }
+
+    /// Model time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    /// The grid.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+    /// The material.
+    pub fn material(&self) -> &Material {
+        &self.material
+    }
+    /// The numerical parameters.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+    /// Gas state and pressure per cell.
+    pub fn gas(&self) -> &GasState {
+        &self.gas
+    }
+    /// Pressure per cell, Pa.
+    pub fn pressure(&self) -> &[f64] {
+        &self.gas.pressure
+    }
+    /// Gas temperature per cell, K.
+    pub fn gas_temperature(&self) -> &[f64] {
+        &self.gas.temperature
+    }
+    /// Derived cell fields (θg, densities, solid temperature and velocity, rate).
+    pub fn cells(&self) -> &CellView {
+        &self.view
+    }
+    /// The solid particles.
+    pub fn particles(&self) -> &ignis_pic::Particles {
+        self.solid.particles()
+    }
+    /// Conservation budgets.
+    pub fn budgets(&self) -> Budgets {
+        self.budgets
+    }
+
+    /// Sets the volumetric heat sources per cell (decision A8): `q_s` on the solid and
+    /// `q_g` on the gas, W per m³ of cell volume, applied in the enthalpy equations
+    /// until changed. A source on a phase absent from a cell heats the other phase.
+    ///
+    /// # Panics
+    /// If a slice does not have one value per cell.
+    pub fn set_heat_sources(&mut self, solid: &[f64], gas: &[f64]) {
+        self.heat_solid.copy_from_slice(solid);
+        self.heat_gas.copy_from_slice(gas);
+    }
+
+    /// Switches all heat sources off.
+    pub fn clear_heat_sources(&mut self) {
+        self.heat_solid.fill(0.0);
+        self.heat_gas.fill(0.0);
+    }
+
+    /// Recomputes the derived cell view and the budgets from the state.
+    fn refresh_view(&mut self) {
+        let v = self.grid.cell_volume();
+        let m = self.material;
+        self.solid.gather(
+            &self.grid,
+            &mut self.w.ms,
+            &mut self.w.ts,
+            &mut self.w.usx,
+            &mut self.w.usy,
+        );
+        let mut enthalpy = 0.0;
+        let mut ke = 0.0;
+        let mut gas_mass = 0.0;
+        for c in 0..self.grid.n_cells() {
+            let p = self.gas.pressure[c];
+            let tg = self.gas.temperature[c];
+            let mg = self.gas.mass[c];
+            let ms = self.w.ms[c];
+            let ts = if ms > 0.0 { self.w.ts[c] } else { tg };
+            let rg = m.gas_density(p, tg);
+            let rs = m.solid_density(p, ts);
+            self.view.theta_g[c] = mg / (rg * v);
+            self.view.density_gas[c] = rg;
+            self.view.density_solid[c] = rs;
+            self.view.temperature_solid[c] = ts;
+            self.view.solid_mass[c] = ms;
+            self.view.velocity_solid_x[c] = self.w.usx[c];
+            self.view.velocity_solid_y[c] = self.w.usy[c];
+            enthalpy += mg * m.gas_enthalpy(tg)
+                + if ms > 0.0 {
+                    ms * m.solid_enthalpy(ts)
+                } else {
+                    0.0
+                };
+            let (ux, uy) = (self.gas.velocity_x[c], self.gas.velocity_y[c]);
+            ke += 0.5 * mg * (ux * ux + uy * uy);
+            gas_mass += mg;
+        }
+        self.budgets.gas_mass = gas_mass;
+        self.budgets.solid_mass = self.solid.total_mass();
+        // The solid enthalpy of the particles themselves (Σ m_p hs(T_p)) is what is
+        // conserved; the cell gather above only serves the view.
+        let solid_h = self.solid.total_enthalpy(&m);
+        let gas_h: f64 = (0..self.grid.n_cells())
+            .map(|c| self.gas.mass[c] * m.gas_enthalpy(self.gas.temperature[c]))
+            .sum();
+        let _ = enthalpy;
+        self.budgets.enthalpy = solid_h + gas_h;
+        self.budgets.kinetic_energy = ke + self.solid.kinetic_energy();
+    }
+
+    /// Advances the model by `dt` seconds (one coupled step, DESIGN.md "Recommended time
+    /// step"). On error the state is unchanged.
+    ///
+    /// # Errors
+    /// [`StepError`] for a rejected step: retry with a smaller Δt.
+    pub fn step(&mut self, dt: f64) -> Result<StepInfo, StepError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(StepError::BadTimeStep { dt });
+        }
+        let timers = self.params.stage_timers;
+        let mut stages = StageSeconds::default();
+        let mut clock = timers.then(Instant::now);
+        let lap = |slot: &mut f64, clock: &mut Option<Instant>| {
+            if let Some(t0) = clock {
+                let now = Instant::now();
+                *slot += (now - *t0).as_secs_f64();
+                *clock = Some(now);
+            }
+        };
+
+        // 1. Particles -> nodes -> cells.
+        self.solid.particles_to_grid(&self.grid);
+        self.solid.gather(
+            &self.grid,
+            &mut self.w.ms,
+            &mut self.w.ts,
+            &mut self.w.usx,
+            &mut self.w.usy,
+        );
+        lap(&mut stages.particles_to_grid, &mut clock);
+
+        // 2. Cell-local exchange, reaction and heat sources at the old pressure.
+        self.exchange(dt)?;
+        lap(&mut stages.exchange, &mut clock);
+
+        // 3. Explicit forces, implicit drag in closed form per cell.
+        self.solid.predict(
+            &self.grid,
+            dt,
+            &mut self.w.usx,
+            &mut self.w.usy,
+            self.params.solid_fixed,
+        );
+        self.forces_and_drag(dt);
+        lap(&mut stages.drag, &mut clock);
+
+        // 4. Pressure: outer iterations on the volume constraint.
+        let (outer_iterations, outer_residual, linear_iterations, direct) =
+            self.solve_pressure(dt, &mut stages, timers)?;
+        let mut clock = timers.then(Instant::now);
+
+        // 5. Range checks before anything is committed.
+        self.check_new_state()?;
+
+        // 6. Commit: gas transport with the same face fluxes, velocities, budgets.
+        let (max_dp, max_dtg) = self.commit_gas(dt);
+        lap(&mut stages.transport, &mut clock);
+
+        // 7. Solid: velocity increments to nodes, burn, G2P.
+        let burn_frac = self.commit_solid(dt);
+        lap(&mut stages.grid_to_particles, &mut clock);
+
+        self.time += dt;
+        self.steps += 1;
+        self.refresh_view();
+
+        // 8. Next time step.
+        let (dt_next, limit) = self.next_dt(dt, burn_frac, max_dp, max_dtg);
+        Ok(StepInfo {
+            dt,
+            time: self.time,
+            dt_next,
+            limit,
+            outer_iterations,
+            outer_residual,
+            linear_iterations,
+            direct_solver: direct,
+            max_burn_fraction: burn_frac,
+            max_pressure_change: max_dp,
+            stage_seconds: stages,
+        })
+    }
+
+    fn exchange(&mut self, dt: f64) -> Result<(), StepError> {
+        let v = self.grid.cell_volume();
+        let m = self.material;
+        let w = &mut self.w;
+        let scale = m.gas_constant_molar / m.activation_energy;
+        w.max_dtemp = 0.0;
+        for c in 0..self.grid.n_cells() {
+            let p = self.gas.pressure[c];
+            let mg = self.gas.mass[c];
+            let tg = self.gas.temperature[c];
+            let ms = w.ms[c];
+            let ts = if ms > 0.0 { w.ts[c] } else { tg };
+            let theta_s = (ms / (m.solid_density(p, ts) * v)).clamp(0.0, 1.0);
+            let theta_g = (mg / (m.gas_density(p, tg) * v)).clamp(0.0, 1.0);
+            let qs = self.heat_solid[c];
+            let qg = self.heat_gas[c];
+            let active = ms > 0.0 || qs != 0.0 || qg != 0.0;
+            if !active || ms + mg <= 0.0 {
+                w.ms1[c] = ms;
+                w.mg1[c] = mg;
+                w.ts1[c] = ts;
+                w.tg1[c] = tg;
+                w.burnt[c] = 0.0;
+                w.carried[c] = 0.0;
+                w.rate[c] = 0.0;
+                w.qs[c] = 0.0;
+                w.ugx1[c] = self.gas.velocity_x[c];
+                w.ugy1[c] = self.gas.velocity_y[c];
+                continue;
+            }
+            let slip = ((self.gas.velocity_x[c] - w.usx[c]).powi(2)
+                + (self.gas.velocity_y[c] - w.usy[c]).powi(2))
+            .sqrt();
+            let laws = CellLaws {
+                material: &m,
+                slip,
+                coupling: self.coupling[c],
+                reaction: self.params.reaction,
+                heat_exchange: self.params.heat_exchange,
+            };
+            let input = ExchangeInput {
+                volume: v,
+                pressure: p,
+                solid_mass: ms,
+                gas_mass: mg,
+                solid_temperature: ts,
+                gas_temperature: tg,
+                theta_s,
+                theta_g,
+                solid_heating: qs,
+                gas_heating: qg,
+            };
+            let out =
+                integrate_cell(&m, &laws, &self.params.exchange, &input, dt).map_err(|e| {
+                    StepError::Exchange {
+                        time: self.time,
+                        cell: c,
+                        message: e.to_string(),
+                    }
+                })?;
+            w.ms1[c] = out.solid_mass;
+            w.mg1[c] = out.gas_mass;
+            w.ts1[c] = out.solid_temperature;
+            w.tg1[c] = out.gas_temperature;
+            w.burnt[c] = out.burnt_mass;
+            w.carried[c] = out.enthalpy_carried;
+            w.rate[c] = out.reaction_rate;
+            let rel = |t1: f64, t0: f64| (t1 - t0).abs() / (scale * t0.min(t1) * t0.min(t1));
+            if ms > 0.0 {
+                w.max_dtemp = w.max_dtemp.max(rel(out.solid_temperature, ts));
+            }
+            if mg > 0.0 {
+                w.max_dtemp = w.max_dtemp.max(rel(out.gas_temperature, tg));
+            }
+            w.qs[c] = out.source_energy;
+            // The new gas carries the solid's momentum (4), (5).
+            let mg1 = out.gas_mass;
+            if mg1 > 0.0 {
+                w.ugx1[c] = (mg * self.gas.velocity_x[c] + out.burnt_mass * w.usx[c]) / mg1;
+                w.ugy1[c] = (mg * self.gas.velocity_y[c] + out.burnt_mass * w.usy[c]) / mg1;
+            } else {
+                w.ugx1[c] = w.usx[c];
+                w.ugy1[c] = w.usy[c];
+            }
+        }
+        Ok(())
+    }
+
+    /// Gas viscous force (explicit), then the 2×2 backward-Euler drag per cell giving
+    /// `û_k` and the mobilities `β_k` with `u_k = û_k − β_k ∇p`.
+    fn forces_and_drag(&mut self, dt: f64) {
+        let g = self.grid;
+        let (nx, ny) = (g.nx(), g.ny());
+        let (dx, dy) = (g.dx(), g.dy());
+        let v = g.cell_volume();
+        let m = self.material;
+        let w = &mut self.w;
+        // Densities and volume fractions at the old pressure (after exchange).
+        for c in 0..g.n_cells() {
+            let p = self.gas.pressure[c];
+            w.rho_g[c] = m.gas_density(p, w.tg1[c]);
+            w.rho_s[c] = m.solid_density(p, w.ts1[c]);
+            w.theta_g0[c] = (w.mg1[c] / (w.rho_g[c] * v)).clamp(0.0, 1.0);
+        }
+        // Viscous force of the gas, θg μ ∇²u (per cell, N/m), into momx/momy.
+        w.momx.fill(0.0);
+        w.momy.fill(0.0);
+        if self.params.gas_viscosity {
+            let mu = m.mu_gas;
+            for j in 0..ny {
+                for i in 0..nx {
+                    let c = g.cell(i, j);
+                    let (ux, uy) = (w.ugx1[c], w.ugy1[c]);
+                    let mut fx = 0.0;
+                    let mut fy = 0.0;
+                    let nbs = [
+                        (i > 0, c.wrapping_sub(1), dy / dx, Side::Left),
+                        (i + 1 < nx, c + 1, dy / dx, Side::Right),
+                        (j > 0, c.wrapping_sub(nx), dx / dy, Side::Bottom),
+                        (j + 1 < ny, c + nx, dx / dy, Side::Top),
+                    ];
+                    for (inside, nb, geom, side) in nbs {
+                        if inside {
+                            fx += mu * geom * (w.ugx1[nb] - ux);
+                            fy += mu * geom * (w.ugy1[nb] - uy);
+                        } else if let Some((ut, phase)) =
+                            self.boundaries.side(side).tangential_velocity_at(self.time)
+                        {
+                            if phase.includes_gas() {
+                                // Dirichlet tangential velocity half a cell away.
+                                if side.normal_axis() == 0 {
+                                    fy += mu * geom * 2.0 * (ut - uy);
+                                } else {
+                                    fx += mu * geom * 2.0 * (ut - ux);
+                                }
+                            }
+                        }
+                    }
+                    w.momx[c] = w.theta_g0[c] * fx;
+                    w.momy[c] = w.theta_g0[c] * fy;
+                }
+            }
+        }
+        let floor = MASS_FLOOR * v;
+        for c in 0..g.n_cells() {
+            let mg = w.mg1[c];
+            let ms = w.ms1[c];
+            let theta_g = w.theta_g0[c];
+            let theta_s = (ms / (w.rho_s[c] * v)).clamp(0.0, 1.0);
+            let bg = mg.max(floor) / dt;
+            let ugx = w.ugx1[c] + if mg > floor { dt * w.momx[c] / mg } else { 0.0 };
+            let ugy = w.ugy1[c] + if mg > floor { dt * w.momy[c] / mg } else { 0.0 };
+            if ms <= floor {
+                // No solid: the gas alone; a phantom solid velocity follows the gas.
+                w.uhgx[c] = ugx;
+                w.uhgy[c] = ugy;
+                w.beta_g[c] = v * theta_g / bg;
+                w.uhsx[c] = ugx;
+                w.uhsy[c] = ugy;
+                w.beta_s[c] = w.beta_g[c];
+                continue;
+            }
+            let fixed = self.params.solid_fixed;
+            let a = ms / dt;
+            let slip = ((ugx - w.usx[c]).powi(2) + (ugy - w.usy[c]).powi(2)).sqrt();
+            let d = if mg > floor {
+                let t_sel = m.regime_temperature(w.ts1[c], w.tg1[c]);
+                let th = theta_g.clamp(1e-12, 1.0);
+                let kgs = m.drag_coefficient(t_sel, th, w.rho_g[c], slip);
+                (self.coupling[c] * v * theta_s * theta_g * kgs).min(1e30)
+            } else {
+                0.0
+            };
+            if fixed {
+                // A fixed bed: infinite solid inertia.
+                w.uhsx[c] = 0.0;
+                w.uhsy[c] = 0.0;
+                w.beta_s[c] = 0.0;
+                w.uhgx[c] = bg * ugx / (bg + d);
+                w.uhgy[c] = bg * ugy / (bg + d);
+                w.beta_g[c] = v * theta_g / (bg + d);
+                continue;
+            }
+            let det = a * bg + d * (a + bg);
+            let (usx, usy) = (w.usx[c], w.usy[c]);
+            w.uhsx[c] = ((bg + d) * a * usx + d * bg * ugx) / det;
+            w.uhsy[c] = ((bg + d) * a * usy + d * bg * ugy) / det;
+            w.uhgx[c] = (d * a * usx + (a + d) * bg * ugx) / det;
+            w.uhgy[c] = (d * a * usy + (a + d) * bg * ugy) / det;
+            w.beta_s[c] = v * ((bg + d) * theta_s + d * theta_g) / det;
+            w.beta_g[c] = v * (d * theta_s + (a + d) * theta_g) / det;
+        }
+        // Face densities: (Mk/V) of each cell and its limited slopes.
+        w.sqx_g.fill(0.0);
+        w.sqy_g.fill(0.0);
+        w.sqx_s.fill(0.0);
+        w.sqy_s.fill(0.0);
+        if self.params.advection == Advection::VanLeer {
+            for j in 0..ny {
+                for i in 0..nx {
+                    let c = g.cell(i, j);
+                    if i > 0 && i + 1 < nx {
+                        w.sqx_g[c] = van_leer(w.mg1[c] - w.mg1[c - 1], w.mg1[c + 1] - w.mg1[c]) / v;
+                        w.sqx_s[c] = van_leer(w.ms1[c] - w.ms1[c - 1], w.ms1[c + 1] - w.ms1[c]) / v;
+                    }
+                    if j > 0 && j + 1 < ny {
+                        w.sqy_g[c] =
+                            van_leer(w.mg1[c] - w.mg1[c - nx], w.mg1[c + nx] - w.mg1[c]) / v;
+                        w.sqy_s[c] =
+                            van_leer(w.ms1[c] - w.ms1[c - nx], w.ms1[c + nx] - w.ms1[c]) / v;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Evaluates face velocities, fluxes, the predicted end-of-step gas mass, enthalpy
+    /// and solid mass and the volume residual at the pressure `w.p`; with `assemble`,
+    /// also the Jacobian (the SPD 5-point system) into `system`.
+    fn evaluate(&mut self, dt: f64, assemble: bool) -> (f64, usize) {
+        let g = self.grid;
+        let (nx, ny) = (g.nx(), g.ny());
+        let (dx, dy) = (g.dx(), g.dy());
+        let v = g.cell_volume();
+        let m = self.material;
+        let w = &mut self.w;
+        let floor = MASS_FLOOR * v;
+        // Cell pressure gradient from face pressures.
+        for j in 0..ny {
+            for i in 0..nx {
+                let c = g.cell(i, j);
+                let pc = w.p[c];
+                let face_p = |inside: bool, nb: usize, side: Side| -> f64 {
+                    if inside {
+                        0.5 * (pc + w.p[nb])
+                    } else {
+                        match *self.boundaries.side(side) {
+                            BoundaryCondition::Pressure { pressure, .. } => pressure,
+                            _ => pc,
+                        }
+                    }
+                };
+                let pl = face_p(i > 0, c.wrapping_sub(1), Side::Left);
+                let pr = face_p(i + 1 < nx, c + 1, Side::Right);
+                let pb = face_p(j > 0, c.wrapping_sub(nx), Side::Bottom);
+                let pt = face_p(j + 1 < ny, c + nx, Side::Top);
+                w.gpx[c] = (pr - pl) / dx;
+                w.gpy[c] = (pt - pb) / dy;
+            }
+        }
+        w.out_gas = 0.0;
+        w.out_enthalpy = 0.0;
+        if assemble {
+            self.system.ax.fill(0.0);
+            self.system.ay.fill(0.0);
+            w.jdiag.fill(0.0);
+        }
+        // One face between cell `lo` (lower coordinate) and `hi`; `axis` 0 = x.
+        // Returns nothing; writes fluxes (positive in +axis direction).
+        struct FaceOut {
+            ug: f64,
+            us: f64,
+            fg: f64,
+            fh: f64,
+            fmx: f64,
+            fmy: f64,
+            fs: f64,
+            coef: f64,
+        }
+        #[inline]
+        #[allow(clippy::too_many_arguments)]
+        fn interior(
+            w: &Work,
+            m: &Material,
+            lo: usize,
+            hi: usize,
+            axis: usize,
+            area: f64,
+            d: f64,
+            dt: f64,
+            v: f64,
+            advect2: bool,
+        ) -> FaceOut {
+            let (uhg_lo, uhg_hi, uhs_lo, uhs_hi, sg_lo, sg_hi, ss_lo, ss_hi) = if axis == 0 {
+                (
+                    w.uhgx[lo],
+                    w.uhgx[hi],
+                    w.uhsx[lo],
+                    w.uhsx[hi],
+                    w.sqx_g[lo],
+                    w.sqx_g[hi],
+                    w.sqx_s[lo],
+                    w.sqx_s[hi],
+                )
+            } else {
+                (
+                    w.uhgy[lo],
+                    w.uhgy[hi],
+                    w.uhsy[lo],
+                    w.uhsy[hi],
+                    w.sqy_g[lo],
+                    w.sqy_g[hi],
+                    w.sqy_s[lo],
+                    w.sqy_s[hi],
+                )
+            };
+            let dp = (w.p[hi] - w.p[lo]) / d;
+            let bg = 0.5 * (w.beta_g[lo] + w.beta_g[hi]);
+            let bs = 0.5 * (w.beta_s[lo] + w.beta_s[hi]);
+            let ug = 0.5 * (uhg_lo + uhg_hi) - bg * dp;
+            let us = 0.5 * (uhs_lo + uhs_hi) - bs * dp;
+            let (up_g, qg) = if ug >= 0.0 {
+                (
+                    lo,
+                    w.mg1[lo] / v + if advect2 { 0.5 * sg_lo * d } else { 0.0 },
+                )
+            } else {
+                (
+                    hi,
+                    w.mg1[hi] / v - if advect2 { 0.5 * sg_hi * d } else { 0.0 },
+                )
+            };
+            let qs = if us >= 0.0 {
+                w.ms1[lo] / v + if advect2 { 0.5 * ss_lo * d } else { 0.0 }
+            } else {
+                w.ms1[hi] / v - if advect2 { 0.5 * ss_hi * d } else { 0.0 }
+            };
+            let fg = area * ug * qg;
+            let hg = m.gas_enthalpy(w.tg1[up_g]);
+            let fs = area * us * qs;
+            let coef = dt * area / d
+                * (bg * qg / (0.5 * (w.rho_g[lo] + w.rho_g[hi]))
+                    + bs * qs / (0.5 * (w.rho_s[lo] + w.rho_s[hi])));
+            FaceOut {
+                ug,
+                us,
+                fg,
+                fh: fg * hg,
+                fmx: fg * w.ugx_lag(up_g),
+                fmy: fg * w.ugy_lag(up_g),
+                fs,
+                coef,
+            }
+        }
+        let advect2 = self.params.advection == Advection::VanLeer;
+        // x-faces
+        for j in 0..ny {
+            for i in 0..=nx {
+                let f = g.xface(i, j);
+                if i > 0 && i < nx {
+                    let o = interior(
+                        w,
+                        &m,
+                        g.cell(i - 1, j),
+                        g.cell(i, j),
+                        0,
+                        dy,
+                        dx,
+                        dt,
+                        v,
+                        advect2,
+                    );
+                    w.uxg[f] = o.ug;
+                    w.uxs[f] = o.us;
+                    w.fxg[f] = o.fg;
+                    w.fxh[f] = o.fh;
+                    w.fxmx[f] = o.fmx;
+                    w.fxmy[f] = o.fmy;
+                    w.fxs[f] = o.fs;
+                    if assemble {
+                        self.system.ax[f] = o.coef;
+                    }
+                } else {
+                    let (c, side, sign) = if i == 0 {
+                        (g.cell(0, j), Side::Left, -1.0)
+                    } else {
+                        (g.cell(nx - 1, j), Side::Right, 1.0)
+                    };
+                    let o =
+                        boundary_face(w, &m, &self.boundaries, c, side, 0, dy, dx, dt, v, floor);
+                    w.uxg[f] = sign * o.ug;
+                    w.uxs[f] = sign * o.us;
+                    w.fxg[f] = sign * o.fg;
+                    w.fxh[f] = sign * o.fh;
+                    w.fxmx[f] = sign * o.fmx;
+                    w.fxmy[f] = sign * o.fmy;
+                    w.fxs[f] = sign * o.fs;
+                    w.out_gas += o.fg;
+                    w.out_enthalpy += o.fh;
+                    if assemble {
+                        w.jdiag[c] += o.coef;
+                    }
+                }
+            }
+        }
+        // y-faces
+        for j in 0..=ny {
+            for i in 0..nx {
+                let f = g.yface(i, j);
+                if j > 0 && j < ny {
+                    let o = interior(
+                        w,
+                        &m,
+                        g.cell(i, j - 1),
+                        g.cell(i, j),
+                        1,
+                        dx,
+                        dy,
+                        dt,
+                        v,
+                        advect2,
+                    );
+                    w.uyg[f] = o.ug;
+                    w.uys[f] = o.us;
+                    w.fyg[f] = o.fg;
+                    w.fyh[f] = o.fh;
+                    w.fymx[f] = o.fmx;
+                    w.fymy[f] = o.fmy;
+                    w.fys[f] = o.fs;
+                    if assemble {
+                        self.system.ay[f] = o.coef;
+                    }
+                } else {
+                    let (c, side, sign) = if j == 0 {
+                        (g.cell(i, 0), Side::Bottom, -1.0)
+                    } else {
+                        (g.cell(i, ny - 1), Side::Top, 1.0)
+                    };
+                    let o =
+                        boundary_face(w, &m, &self.boundaries, c, side, 1, dx, dy, dt, v, floor);
+                    w.uyg[f] = sign * o.ug;
+                    w.uys[f] = sign * o.us;
+                    w.fyg[f] = sign * o.fg;
+                    w.fyh[f] = sign * o.fh;
+                    w.fymx[f] = sign * o.fmx;
+                    w.fymy[f] = sign * o.fmy;
+                    w.fys[f] = sign * o.fs;
+                    w.out_gas += o.fg;
+                    w.out_enthalpy += o.fh;
+                    if assemble {
+                        w.jdiag[c] += o.coef;
+                    }
+                }
+            }
+        }
+
+        /// A boundary face seen from its interior cell `c`, fluxes positive outward.
+        #[allow(clippy::too_many_arguments)]
+        fn boundary_face(
+            w: &Work,
+            m: &Material,
+            b: &Boundaries,
+            c: usize,
+            side: Side,
+            axis: usize,
+            area: f64,
+            d: f64,
+            dt: f64,
+            v: f64,
+            floor: f64,
+        ) -> FaceOut {
+            let zero = FaceOut {
+                ug: 0.0,
+                us: 0.0,
+                fg: 0.0,
+                fh: 0.0,
+                fmx: 0.0,
+                fmy: 0.0,
+                fs: 0.0,
+                coef: 0.0,
+            };
+            let BoundaryCondition::Pressure {
+                pressure,
+                temperature,
+            } = *b.side(side)
+            else {
+                return zero;
+            };
+            let n = side.outward_normal()[axis];
+            let (uhg, uhs) = if axis == 0 {
+                (w.uhgx[c], w.uhsx[c])
+            } else {
+                (w.uhgy[c], w.uhsy[c])
+            };
+            // Outward normal velocities; the boundary pressure sits on the face, half a
+            // cell from the centre.
+            let half = 0.5 * d;
+            let dpn = (pressure - w.p[c]) / half;
+            let ug = n * uhg - w.beta_g[c] * dpn;
+            let us = n * uhs - w.beta_s[c] * dpn;
+            let (qg, hg) = if ug >= 0.0 {
+                (w.mg1[c] / v, m.gas_enthalpy(w.tg1[c]))
+            } else {
+                // Inflow takes the boundary state at the cell's gas fraction.
+                let theta = if w.mg1[c] > floor { w.theta_g0[c] } else { 1.0 };
+                (
+                    theta * m.gas_density(pressure, temperature),
+                    m.gas_enthalpy(temperature),
+                )
+            };
+            let qs = if us >= 0.0 { w.ms1[c] / v } else { 0.0 };
+            let fg = area * ug * qg;
+            let fs = area * us * qs;
+            let coef =
+                dt * area / half * (w.beta_g[c] * qg / w.rho_g[c] + w.beta_s[c] * qs / w.rho_s[c]);
+            FaceOut {
+                ug,
+                us,
+                fg,
+                fh: fg * hg,
+                fmx: fg * w.ugx_lag(c),
+                fmy: fg * w.ugy_lag(c),
+                fs,
+                coef,
+            }
+        }
+
+        // Cell balances and the residual.
+        let mut worst = 0.0f64;
+        let mut worst_cell = 0;
+        for j in 0..ny {
+            for i in 0..nx {
+                let c = g.cell(i, j);
+                let fl = g.xface(i, j);
+                let fr = g.xface(i + 1, j);
+                let fb = g.yface(i, j);
+                let ft = g.yface(i, j + 1);
+                let net_g = w.fxg[fr] - w.fxg[fl] + w.fyg[ft] - w.fyg[fb];
+                let net_h = w.fxh[fr] - w.fxh[fl] + w.fyh[ft] - w.fyh[fb];
+                let net_s = w.fxs[fr] - w.fxs[fl] + w.fys[ft] - w.fys[fb];
+                let mg = w.mg1[c] - dt * net_g;
+                let ms = w.ms1[c] - dt * net_s;
+                let p = w.p[c];
+                let p0 = self.gas.pressure[c];
+                // θg Dp/Dt (A10): θg V (Δp + Δt ug·∇p), with the Lagrangian velocity.
+                let ugx = w.uhgx[c] - w.beta_g[c] * w.gpx[c];
+                let ugy = w.uhgy[c] - w.beta_g[c] * w.gpy[c];
+                let work = w.theta_g0[c] * v * ((p - p0) + dt * (ugx * w.gpx[c] + ugy * w.gpy[c]));
+                let h = w.mg1[c] * m.gas_enthalpy(w.tg1[c]) - dt * net_h + work;
+                w.mg_new[c] = mg;
+                w.ms_new[c] = ms;
+                w.hg_new[c] = h;
+                let (vol_g, dvg) = if mg > floor {
+                    let tg = m.gas_temperature(h / mg);
+                    w.tg_new[c] = tg;
+                    let rg = m.gas_density(p, tg);
+                    // Adiabatic compressibility: dT/dp = θg V/(Mg Cpg) from the work term.
+                    let drdp = m.gas_density_dp(tg)
+                        + m.gas_density_dt(p, tg) * w.theta_g0[c] * v / (mg * m.cp_gas);
+                    (mg / rg, mg * drdp / (rg * rg))
+                } else {
+                    w.tg_new[c] = w.tg1[c];
+                    (mg.max(0.0) / m.gas_density(p, w.tg1[c]), 0.0)
+                };
+                let (vol_s, dvs) = if ms > floor {
+                    let rs = m.solid_density(p, w.ts1[c]);
+                    (ms / rs, ms * m.solid_density_dp(w.ts1[c]) / (rs * rs))
+                } else {
+                    (0.0, 0.0)
+                };
+                let r = v - vol_g - vol_s;
+                w.resid[c] = r;
+                let rel = (r / v).abs();
+                if !(rel <= worst) {
+                    worst = if rel.is_nan() { f64::INFINITY } else { rel };
+                    worst_cell = c;
+                }
+                if assemble {
+                    // Keep the diagonal strictly positive even for vanished phases.
+                    self.system.diag[c] = (dvg + dvs).max(1e-30 * v / p.max(1.0)) + w.jdiag[c];
+                }
+            }
+        }
+        (worst, worst_cell)
+    }
+
+    fn solve_pressure(
+        &mut self,
+        dt: f64,
+        stages: &mut StageSeconds,
+        timers: bool,
+    ) -> Result<(usize, f64, usize, bool), StepError> {
+        self.w.p.copy_from_slice(&self.gas.pressure);
+        let mut lin_iters = 0;
+        let mut direct = false;
+        let mut last = f64::INFINITY;
+        for it in 0..=self.params.max_outer_iterations {
+            let t0 = timers.then(Instant::now);
+            let (res, cell) = self.evaluate(dt, true);
+            if let Some(t0) = t0 {
+                stages.pressure_assembly += t0.elapsed().as_secs_f64();
+            }
+            if res <= self.params.outer_tolerance {
+                return Ok((it, res, lin_iters, direct));
+            }
+            if it == self.params.max_outer_iterations
+                || !res.is_finite()
+                || (it > 3 && res > 1e3 * last)
+            {
+                return Err(StepError::OuterIterations {
+                    time: self.time,
+                    cell,
+                    iterations: it,
+                    value: res,
+                });
+            }
+            last = res;
+            let t0 = timers.then(Instant::now);
+            // J δp = −G with G = V − Σ Mk/ρk: resid holds G.
+            for (r, g) in self.w.rhs.iter_mut().zip(&self.w.resid) {
+                *r = -g;
+            }
+            let info = self
+                .system
+                .solve(
+                    &mut self.w.rhs,
+                    self.params.linear_solver,
+                    self.params.cg_tolerance,
+                    self.params.cg_max_iterations,
+                )
+                .map_err(|source| StepError::LinearSolver {
+                    time: self.time,
+                    source,
+                })?;
+            lin_iters += info.iterations;
+            direct = info.direct;
+            for c in 0..self.grid.n_cells() {
+                let p = self.w.p[c] + self.w.rhs[c];
+                if !(p > 0.0 && p.is_finite()) {
+                    return Err(StepError::OutOfRange {
+                        time: self.time,
+                        cell: c,
+                        quantity: Quantity::Pressure,
+                        value: p,
+                    });
+                }
+                self.w.p[c] = p;
+            }
+            if let Some(t0) = t0 {
+                stages.pressure_solve += t0.elapsed().as_secs_f64();
+            }
+        }
+        unreachable!("the loop returns")
+    }
+
+    fn check_new_state(&self) -> Result<(), StepError> {
+        let v = self.grid.cell_volume();
+        let m = &self.material;
+        let w = &self.w;
+        let floor = MASS_FLOOR * v;
+        for c in 0..self.grid.n_cells() {
+            let err = |quantity, value| StepError::OutOfRange {
+                time: self.time,
+                cell: c,
+                quantity,
+                value,
+            };
+            if w.mg_new[c] < -floor {
+                return Err(err(Quantity::GasMass, w.mg_new[c]));
+            }
+            if w.mg_new[c] > floor {
+                let tg = w.tg_new[c];
+                if !(tg.is_finite() && tg > 0.0) {
+                    return Err(err(Quantity::GasTemperature, tg));
+                }
+                let theta = w.mg_new[c] / (m.gas_density(w.p[c], tg) * v);
+                if !(-1e-9..=1.0 + 1e-9).contains(&theta) {
+                    return Err(err(Quantity::GasFraction, theta));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Commits the gas state; returns the largest relative pressure change and the
+    /// largest temperature change (in units of R0T²/E) of the step.
+    fn commit_gas(&mut self, dt: f64) -> (f64, f64) {
+        let g = self.grid;
+        let (nx, ny) = (g.nx(), g.ny());
+        let v = g.cell_volume();
+        let floor = MASS_FLOOR * v;
+        let w = &mut self.w;
+        let mut max_dp = 0.0f64;
+        let max_dt = w.max_dtemp;
+        let mut work_total = 0.0;
+        for j in 0..ny {
+            for i in 0..nx {
+                let c = g.cell(i, j);
+                let fl = g.xface(i, j);
+                let fr = g.xface(i + 1, j);
+                let fb = g.yface(i, j);
+                let ft = g.yface(i, j + 1);
+                let ugx = w.uhgx[c] - w.beta_g[c] * w.gpx[c];
+                let ugy = w.uhgy[c] - w.beta_g[c] * w.gpy[c];
+                let px = w.mg1[c] * ugx - dt * (w.fxmx[fr] - w.fxmx[fl] + w.fymx[ft] - w.fymx[fb]);
+                let py = w.mg1[c] * ugy - dt * (w.fxmy[fr] - w.fxmy[fl] + w.fymy[ft] - w.fymy[fb]);
+                let p = w.p[c];
+                let p0 = self.gas.pressure[c];
+                work_total +=
+                    w.theta_g0[c] * v * ((p - p0) + dt * (ugx * w.gpx[c] + ugy * w.gpy[c]));
+                max_dp = max_dp.max(((p - p0) / p0).abs());
+                let mg = w.mg_new[c].max(0.0);
+                self.gas.mass[c] = mg;
+                if mg > floor {
+                    self.gas.velocity_x[c] = px / mg;
+                    self.gas.velocity_y[c] = py / mg;
+                    self.gas.temperature[c] = w.tg_new[c];
+                } else {
+                    self.gas.velocity_x[c] = w.uhsx[c] - w.beta_s[c] * w.gpx[c];
+                    self.gas.velocity_y[c] = w.uhsy[c] - w.beta_s[c] * w.gpy[c];
+                    self.gas.temperature[c] = w.ts1[c];
+                }
+                self.gas.pressure[c] = p;
+                // Solid cell velocity after drag and pressure (for the nodes).
+                w.usx[c] = w.uhsx[c] - w.beta_s[c] * w.gpx[c];
+                w.usy[c] = w.uhsy[c] - w.beta_s[c] * w.gpy[c];
+            }
+        }
+        let w = &self.w;
+        self.budgets.gas_outflow += dt * w.out_gas;
+        self.budgets.enthalpy_outflow += dt * w.out_enthalpy;
+        self.budgets.pressure_work += work_total;
+        self.budgets.source_energy += w.qs.iter().sum::<f64>();
+        (max_dp, max_dt)
+    }
+
+    /// Solid update: nodal velocity increments from the cell solution, burn, G2P.
+    /// Returns the largest burnt fraction of a cell.
+    fn commit_solid(&mut self, dt: f64) -> f64 {
+        let w = &self.w;
+        let mut frac = 0.0f64;
+        for c in 0..self.grid.n_cells() {
+            if w.ms[c] > 0.0 {
+                frac = frac.max(w.burnt[c] / w.ms[c]);
+            }
+            self.view.reaction_rate[c] = w.rate[c];
+        }
+        let sink = self.solid.advance(
+            &self.grid,
+            &self.boundaries,
+            &self.material,
+            dt,
+            self.time,
+            &w.ms,
+            &w.burnt,
+            &w.ts,
+            &w.ts1,
+            &w.usx,
+            &w.usy,
+            &self.gas.pressure,
+            self.params.solid_fixed,
+        );
+        // What the particles actually gave up differs from the cell prediction only
+        // where the burn met the node-to-cell weights; put the difference in the gas so
+        // that mass and energy are conserved exactly.
+        let m = self.material;
+        for c in 0..self.grid.n_cells() {
+            let dm = sink.mass[c] - self.w.burnt[c];
+            let dh = sink.enthalpy[c] - self.w.carried[c];
+            if dm != 0.0 || dh != 0.0 {
+                let mg = self.gas.mass[c];
+                let h = mg * m.gas_enthalpy(self.gas.temperature[c]) + dh;
+                let mg1 = mg + dm;
+                if mg1 > 0.0 {
+                    self.gas.mass[c] = mg1;
+                    self.gas.temperature[c] = m.gas_temperature(h / mg1);
+                }
+            }
+        }
+        self.budgets.solid_outflow += sink.outflow;
+        frac
+    }
+
+    fn next_dt(&self, dt: f64, burn_frac: f64, max_dp: f64, max_dtemp: f64) -> (f64, DtLimit) {
+        let g = &self.grid;
+        let p = &self.params;
+        let h = g.dx().min(g.dy());
+        let mut best = (p.max_dt_growth * dt, DtLimit::Growth);
+        let mut consider = |v: f64, why: DtLimit| {
+            if v < best.0 {
+                best = (v, why);
+            }
+        };
+        let mut umax = 0.0f64;
+        let mut rho_min = f64::INFINITY;
+        for c in 0..g.n_cells() {
+            let u = self.gas.velocity_x[c].hypot(self.gas.velocity_y[c]);
+            let us = self.view.velocity_solid_x[c].hypot(self.view.velocity_solid_y[c]);
+            umax = umax.max(u).max(us);
+            if self.gas.mass[c] > 0.0 {
+                rho_min = rho_min.min(self.view.density_gas[c]);
+            }
+        }
+        if umax > 0.0 {
+            consider(p.cfl_advective * h / umax, DtLimit::AdvectiveCfl);
+        }
+        if let Some(cl) = self
+            .solid
+            .max_wave_speed(&self.material, &self.view.density_solid)
+        {
+            consider(p.cfl_elastic * h / (cl + umax), DtLimit::ElasticCfl);
+        }
+        if p.gas_viscosity && rho_min.is_finite() {
+            consider(
+                p.viscous_number * h * h * rho_min / self.material.mu_gas,
+                DtLimit::Viscous,
+            );
+        }
+        if burn_frac > 0.0 {
+            consider(dt * p.max_burn_fraction / burn_frac, DtLimit::BurnFraction);
+        }
+        if max_dtemp > 0.0 {
+            consider(
+                dt * p.max_temperature_change / max_dtemp,
+                DtLimit::TemperatureChange,
+            );
+        }
+        if max_dp > 0.0 {
+            consider(dt * p.max_pressure_change / max_dp, DtLimit::PressureChange);
+        }
+        best
+    }
+}
+
+impl Work {
+    /// Lagrangian (end-of-step, before transport) gas velocity x of cell `c`.
+    #[inline]
+    fn ugx_lag(&self, c: usize) -> f64 {
+        self.uhgx[c] - self.beta_g[c] * self.gpx[c]
+    }
+    /// Lagrangian gas velocity y of cell `c`.
+    #[inline]
+    fn ugy_lag(&self, c: usize) -> f64 {
+        self.uhgy[c] - self.beta_g[c] * self.gpy[c]
+    }
+}

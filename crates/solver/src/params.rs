@@ -1,0 +1,393 @@
+//! Numerical parameters of the coupled step ([`Params`]) and the set-up/step result
+//! types ([`StepInfo`], [`StepError`], [`SetupError`]).
+
+use serde::{Deserialize, Serialize};
+
+use crate::exchange::ExchangeParams;
+use crate::pressure::{LinearError, LinearSolver};
+
+/// Reconstruction of the face densities in the gas (and predicted solid) mass fluxes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Advection {
+    /// First-order upwind (default: monotone, the most robust).
+    #[default]
+    Upwind,
+    /// Second-order MUSCL reconstruction with the van Leer limiter (first order in
+    /// the cells next to the boundary).
+    VanLeer,
+}
+
+/// A prescribed reaction rate replacing the law (16) — a verification hook.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ReactionModel {
+    /// The paper's rate (16): Arrhenius plus pore burning (default).
+    PoreBurning,
+    /// Arrhenius (2) at the solid temperature only, no pore-burning term.
+    ArrheniusOnly,
+    /// A constant rate `R` (1/s) in every cell holding solid.
+    Constant(f64),
+    /// No reaction.
+    Inert,
+}
+
+impl Default for ReactionModel {
+    fn default() -> Self {
+        Self::PoreBurning
+    }
+}
+
+/// Numerical parameters of [`crate::Model`]. A RON case names only the fields it
+/// changes (`#[serde(default)]`); unknown fields are errors.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Params {
+    /// Linear solver of the pressure correction. Default [`LinearSolver::Auto`]
+    /// (sparse Cholesky up to 20 000 cells, conjugate gradient above).
+    pub linear_solver: LinearSolver,
+    /// Relative residual tolerance of CG, dimensionless. Default 1e-12.
+    pub cg_tolerance: f64,
+    /// Largest number of CG iterations per solve. Default 1000.
+    pub cg_max_iterations: usize,
+    /// Convergence of the outer (Newton) iterations on the volume constraint: the
+    /// largest `|V − Σ Mk/ρk(p, Tk)| / V` over the cells, dimensionless. Default 1e-12.
+    pub outer_tolerance: f64,
+    /// Largest number of outer iterations; more is reported as
+    /// [`StepError::OuterIterations`]. Default 30.
+    pub max_outer_iterations: usize,
+    /// Face-density reconstruction of the mass fluxes. Default [`Advection::Upwind`].
+    pub advection: Advection,
+    /// Reaction model. Default [`ReactionModel::PoreBurning`] (16).
+    pub reaction: ReactionModel,
+    /// Sub-stepping of the cell-local exchange and reaction integrator.
+    pub exchange: ExchangeParams,
+    /// Include the gas viscous stress `θg ∇·τg` (explicit). Default true.
+    pub gas_viscosity: bool,
+    /// Hold the solid at rest (a fixed bed, for verification): the solid velocity is
+    /// zero after every step. Default false.
+    pub solid_fixed: bool,
+    /// Include the interphase heat exchange (18). Default true (false only for tests).
+    pub heat_exchange: bool,
+    /// Elastic CFL number: `Δt ≤ cfl_elastic · min(Δx, Δy) / (c_L + |us|)`.
+    /// Default 0.4.
+    pub cfl_elastic: f64,
+    /// Advective CFL number: `Δt ≤ cfl_advective · min(Δx, Δy) / max |u|`. Default 0.5.
+    pub cfl_advective: f64,
+    /// Explicit gas-viscosity bound: `Δt ≤ viscous_number · min(Δx, Δy)² ρg / μg`.
+    /// Default 0.2.
+    pub viscous_number: f64,
+    /// Largest burnt fraction of a cell's solid per step. Default 0.05.
+    pub max_burn_fraction: f64,
+    /// Largest temperature change per step (of either phase, by exchange, reaction and
+    /// sources) as a fraction of `R0 T²/E`. Default 0.5.
+    pub max_temperature_change: f64,
+    /// Largest relative pressure change per step. Default 0.2.
+    pub max_pressure_change: f64,
+    /// Largest growth factor of the recommended Δt from one step to the next.
+    /// Default 1.2.
+    pub max_dt_growth: f64,
+    /// Cheap wall-clock timers per stage, reported in [`StepInfo::stage_seconds`].
+    /// Default false.
+    pub stage_timers: bool,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            linear_solver: LinearSolver::Auto,
+            cg_tolerance: 1e-12,
+            cg_max_iterations: 1000,
+            outer_tolerance: 1e-12,
+            max_outer_iterations: 30,
+            advection: Advection::Upwind,
+            reaction: ReactionModel::PoreBurning,
+            exchange: ExchangeParams::default(),
+            gas_viscosity: true,
+            solid_fixed: false,
+            heat_exchange: true,
+            cfl_elastic: 0.4,
+            cfl_advective: 0.5,
+            viscous_number: 0.2,
+            max_burn_fraction: 0.05,
+            max_temperature_change: 0.5,
+            max_pressure_change: 0.2,
+            max_dt_growth: 1.2,
+            stage_timers: false,
+        }
+    }
+}
+
+impl Params {
+    /// Checks every field against its documented range; returns the field and what
+    /// would be valid.
+    pub fn validate(&self) -> Result<(), SetupError> {
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        let checks: [(&'static str, f64, bool, &'static str); 11] = [
+            (
+                "cg_tolerance",
+                self.cg_tolerance,
+                pos(self.cg_tolerance),
+                "> 0",
+            ),
+            (
+                "outer_tolerance",
+                self.outer_tolerance,
+                pos(self.outer_tolerance),
+                "> 0",
+            ),
+            (
+                "cfl_elastic",
+                self.cfl_elastic,
+                pos(self.cfl_elastic),
+                "> 0",
+            ),
+            (
+                "cfl_advective",
+                self.cfl_advective,
+                pos(self.cfl_advective),
+                "> 0",
+            ),
+            (
+                "viscous_number",
+                self.viscous_number,
+                pos(self.viscous_number),
+                "> 0",
+            ),
+            (
+                "max_burn_fraction",
+                self.max_burn_fraction,
+                pos(self.max_burn_fraction),
+                "> 0",
+            ),
+            (
+                "max_temperature_change",
+                self.max_temperature_change,
+                pos(self.max_temperature_change),
+                "> 0",
+            ),
+            (
+                "max_pressure_change",
+                self.max_pressure_change,
+                pos(self.max_pressure_change),
+                "> 0",
+            ),
+            (
+                "max_dt_growth",
+                self.max_dt_growth,
+                self.max_dt_growth >= 1.0,
+                ">= 1",
+            ),
+            (
+                "max_outer_iterations",
+                self.max_outer_iterations as f64,
+                self.max_outer_iterations >= 1,
+                ">= 1",
+            ),
+            (
+                "reaction",
+                match self.reaction {
+                    ReactionModel::Constant(r) => r,
+                    _ => 0.0,
+                },
+                match self.reaction {
+                    ReactionModel::Constant(r) => r.is_finite() && r >= 0.0,
+                    _ => true,
+                },
+                "a constant rate >= 0",
+            ),
+        ];
+        for (field, value, ok, expected) in checks {
+            if !ok {
+                return Err(SetupError::InvalidParameter {
+                    field: field.to_string(),
+                    value,
+                    expected,
+                });
+            }
+        }
+        self.exchange
+            .validate()
+            .map_err(|e| SetupError::InvalidParameter {
+                field: format!("exchange: {e}"),
+                value: f64::NAN,
+                expected: "see the exchange parameter documentation",
+            })
+    }
+}
+
+/// What set the recommended next time step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DtLimit {
+    /// Solid elastic CFL `Δx/(c_L + |us|)`.
+    ElasticCfl,
+    /// Advective CFL `Δx/|u|`.
+    AdvectiveCfl,
+    /// Explicit gas viscosity.
+    Viscous,
+    /// Burnt fraction per step.
+    BurnFraction,
+    /// Temperature change per step.
+    TemperatureChange,
+    /// Relative pressure change per step.
+    PressureChange,
+    /// Growth limit relative to the step just taken.
+    Growth,
+}
+
+/// Wall-clock seconds spent in each stage of a step (zero unless
+/// [`Params::stage_timers`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct StageSeconds {
+    /// Particles → nodes → cells.
+    pub particles_to_grid: f64,
+    /// Exchange and reaction (cell-local).
+    pub exchange: f64,
+    /// Forces and implicit drag.
+    pub drag: f64,
+    /// Pressure outer iterations: residual evaluation and assembly.
+    pub pressure_assembly: f64,
+    /// Pressure linear solves.
+    pub pressure_solve: f64,
+    /// Gas transport and commit.
+    pub transport: f64,
+    /// Grid → particles and particle update.
+    pub grid_to_particles: f64,
+}
+
+/// Outcome of an accepted step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StepInfo {
+    /// The step taken, s.
+    pub dt: f64,
+    /// Time after the step, s.
+    pub time: f64,
+    /// Recommended next Δt, s.
+    pub dt_next: f64,
+    /// What set `dt_next`.
+    pub limit: DtLimit,
+    /// Outer (Newton) iterations of the pressure equation.
+    pub outer_iterations: usize,
+    /// Final outer residual `max |V − Σ Mk/ρk| / V`.
+    pub outer_residual: f64,
+    /// CG iterations summed over the outer iterations (0 with the direct solver).
+    pub linear_iterations: usize,
+    /// Whether the direct solver was used.
+    pub direct_solver: bool,
+    /// Largest burnt fraction of a cell's solid in the step.
+    pub max_burn_fraction: f64,
+    /// Largest relative pressure change of a cell in the step.
+    pub max_pressure_change: f64,
+    /// Stage timings (when enabled).
+    pub stage_seconds: StageSeconds,
+}
+
+/// The quantity a rejected step names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Quantity {
+    /// Pressure, Pa.
+    Pressure,
+    /// Gas volume fraction θg.
+    GasFraction,
+    /// Gas mass per cell, kg/m.
+    GasMass,
+    /// Gas temperature, K.
+    GasTemperature,
+    /// Outer residual of the volume constraint.
+    VolumeResidual,
+}
+
+/// A rejected step; the model state is unchanged and the run loop may retry with a
+/// smaller Δt.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StepError {
+    /// A requested Δt that is not finite and positive.
+    #[error("time step {dt} s is not finite and positive")]
+    BadTimeStep {
+        /// The offending Δt.
+        dt: f64,
+    },
+    /// A quantity left its valid range (negative pressure, θ outside [0, 1], negative
+    /// gas mass, non-finite temperature).
+    #[error("step rejected at t = {time:e} s: {quantity:?} = {value:e} in cell {cell}")]
+    OutOfRange {
+        /// Model time at the start of the step, s.
+        time: f64,
+        /// Cell index.
+        cell: usize,
+        /// Which quantity.
+        quantity: Quantity,
+        /// Its value.
+        value: f64,
+    },
+    /// The outer iterations did not reach [`Params::outer_tolerance`] (divergence or
+    /// too slow convergence).
+    #[error("pressure outer iterations failed at t = {time:e} s after {iterations}: residual {value:e} in cell {cell}")]
+    OuterIterations {
+        /// Model time at the start of the step, s.
+        time: f64,
+        /// Cell with the largest residual.
+        cell: usize,
+        /// Iterations done.
+        iterations: usize,
+        /// Largest relative residual.
+        value: f64,
+    },
+    /// The linear solver failed.
+    #[error("pressure linear solve failed at t = {time:e} s: {source}")]
+    LinearSolver {
+        /// Model time at the start of the step, s.
+        time: f64,
+        /// The solver's error.
+        source: LinearError,
+    },
+    /// The cell-local exchange integrator failed.
+    #[error("exchange/reaction failed at t = {time:e} s in cell {cell}: {message}")]
+    Exchange {
+        /// Model time at the start of the step, s.
+        time: f64,
+        /// Cell index.
+        cell: usize,
+        /// The integrator's message.
+        message: String,
+    },
+}
+
+/// Invalid set-up of a [`crate::Model`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SetupError {
+    /// A numerical parameter is out of range.
+    #[error("parameter `{field}` = {value} is invalid: expected {expected}")]
+    InvalidParameter {
+        /// Field name as in a case file.
+        field: String,
+        /// The offending value.
+        value: f64,
+        /// What would be valid.
+        expected: &'static str,
+    },
+    /// A field of the initial state has the wrong length or an invalid value.
+    #[error("initial state `{field}`: {message}")]
+    InvalidState {
+        /// Field name.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// Boundary description invalid.
+    #[error("boundary `{field}`: {message}")]
+    InvalidBoundary {
+        /// Field name.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// Material parameters invalid.
+    #[error("material: {0}")]
+    InvalidMaterial(String),
+    /// Particle set-up invalid.
+    #[error("particles: {0}")]
+    InvalidParticles(String),
+}

@@ -1,0 +1,367 @@
+//! The solid phase as the coupled step sees it: ignis-pic particles and transfers,
+//! gathered to cells (node → cell with the conservative ¼-sharing of
+//! [`ignis_pic::Transfer::nodes_to_cells`]) and updated back through nodal increments
+//! that conserve momentum and enthalpy exactly (the transpose of that sharing).
+
+use ignis_grid::{Boundaries, Grid, Side};
+use ignis_laws::Material;
+use ignis_pic::{
+    BurnRate, CellFields, CellSums, NodeFields, NodeUpdate, Particles, SolidParams, Transfer,
+    TransferParams,
+};
+
+use crate::params::SetupError;
+
+/// What left the solid in a step, per cell.
+#[derive(Debug)]
+pub(crate) struct Sink<'a> {
+    /// Mass burnt or deleted into the gas of each cell, kg/m.
+    pub mass: &'a [f64],
+    /// Its enthalpy `Σ Δm hs(T_p)`, J/m.
+    pub enthalpy: &'a [f64],
+    /// Total solid mass that left through open boundaries, kg/m.
+    pub outflow: f64,
+}
+
+/// Particles plus the pic workspace and nodal scratch.
+#[derive(Debug)]
+pub(crate) struct SolidPhase {
+    particles: Particles,
+    pic: Transfer,
+    nodes: NodeFields,
+    cells: CellFields,
+    burn: CellSums,
+    out: CellSums,
+    nodes_valid: bool,
+    /// Predicted nodal velocity u* (after the stress force).
+    nvx: Vec<f64>,
+    nvy: Vec<f64>,
+    /// Final nodal velocity and temperature.
+    fvx: Vec<f64>,
+    fvy: Vec<f64>,
+    ft: Vec<f64>,
+    /// Cell velocity u* (node → cell of the predictor).
+    cvx: Vec<f64>,
+    cvy: Vec<f64>,
+    rate: Vec<f64>,
+    rho: Vec<f64>,
+    sink_mass: Vec<f64>,
+    sink_enthalpy: Vec<f64>,
+}
+
+impl SolidPhase {
+    pub(crate) fn new(
+        grid: &Grid,
+        boundaries: &Boundaries,
+        material: &Material,
+        particles: Particles,
+    ) -> Result<Self, SetupError> {
+        particles
+            .validate()
+            .map_err(|e| SetupError::InvalidParticles(e.to_string()))?;
+        if let Some(k) =
+            (0..particles.len()).find(|&k| !grid.contains([particles.x[k], particles.y[k]]))
+        {
+            return Err(SetupError::InvalidParticles(format!(
+                "particle {k} at ({}, {}) lies outside the grid",
+                particles.x[k], particles.y[k]
+            )));
+        }
+        let pic = Transfer::new(
+            grid,
+            boundaries,
+            SolidParams::from_material(material),
+            TransferParams::default(),
+        )
+        .map_err(|e| SetupError::InvalidParticles(e.to_string()))?;
+        let nn = grid.n_nodes();
+        let n = grid.n_cells();
+        let mut s = Self {
+            particles,
+            pic,
+            nodes: NodeFields::new(grid),
+            cells: CellFields::new(grid),
+            burn: CellSums::new(grid),
+            out: CellSums::new(grid),
+            nodes_valid: false,
+            nvx: vec![0.0; nn],
+            nvy: vec![0.0; nn],
+            fvx: vec![0.0; nn],
+            fvy: vec![0.0; nn],
+            ft: vec![0.0; nn],
+            cvx: vec![0.0; n],
+            cvy: vec![0.0; n],
+            rate: vec![0.0; n],
+            rho: vec![0.0; n],
+            sink_mass: vec![0.0; n],
+            sink_enthalpy: vec![0.0; n],
+        };
+        s.particles_to_grid(grid);
+        Ok(s)
+    }
+
+    pub(crate) fn particles(&self) -> &Particles {
+        &self.particles
+    }
+
+    pub(crate) fn is_empty(&self) -> bool {
+        self.particles.is_empty()
+    }
+
+    /// P2G and node → cell, unless already done for the current particles.
+    pub(crate) fn particles_to_grid(&mut self, _grid: &Grid) {
+        if self.nodes_valid {
+            return;
+        }
+        self.pic.particles_to_grid(&self.particles, &mut self.nodes);
+        self.pic.nodes_to_cells(&self.nodes, &mut self.cells);
+        self.nodes_valid = true;
+    }
+
+    /// Cell solid mass, temperature and velocity from the last P2G.
+    pub(crate) fn gather(
+        &mut self,
+        grid: &Grid,
+        ms: &mut [f64],
+        ts: &mut [f64],
+        usx: &mut [f64],
+        usy: &mut [f64],
+    ) {
+        self.particles_to_grid(grid);
+        for c in 0..grid.n_cells() {
+            let m = self.cells.mass[c];
+            ms[c] = m;
+            if m > 0.0 {
+                ts[c] = self.cells.temperature[c];
+                usx[c] = self.cells.momentum_x[c] / m;
+                usy[c] = self.cells.momentum_y[c] / m;
+            } else {
+                ts[c] = 0.0;
+                usx[c] = 0.0;
+                usy[c] = 0.0;
+            }
+        }
+    }
+
+    /// Explicit nodal predictor with the stress force (24): `u* = u + Δt f/m`; writes
+    /// the cell velocities of u* into `usx`, `usy`.
+    pub(crate) fn predict(
+        &mut self,
+        grid: &Grid,
+        dt: f64,
+        usx: &mut [f64],
+        usy: &mut [f64],
+        fixed: bool,
+    ) {
+        if self.is_empty() {
+            return;
+        }
+        for n in 0..grid.n_nodes() {
+            let m = self.nodes.mass[n];
+            if m > 0.0 && !fixed {
+                self.nvx[n] = self.nodes.velocity_x[n] + dt * self.nodes.force_x[n] / m;
+                self.nvy[n] = self.nodes.velocity_y[n] + dt * self.nodes.force_y[n] / m;
+            } else {
+                self.nvx[n] = 0.0;
+                self.nvy[n] = 0.0;
+            }
+        }
+        let (nx, ny) = (grid.nx(), grid.ny());
+        let share = |i: usize, n: usize| if i == 0 || i == n { 1.0 } else { 0.5 };
+        for j in 0..ny {
+            for i in 0..nx {
+                let c = grid.cell(i, j);
+                let (mut px, mut py) = (0.0, 0.0);
+                for (k, nd) in grid.cell_nodes(c).into_iter().enumerate() {
+                    let w = share(i + (k & 1), nx) * share(j + (k >> 1), ny);
+                    px += w * self.nodes.mass[nd] * self.nvx[nd];
+                    py += w * self.nodes.mass[nd] * self.nvy[nd];
+                }
+                let m = self.cells.mass[c];
+                let (vx, vy) = if m > 0.0 {
+                    (px / m, py / m)
+                } else {
+                    (0.0, 0.0)
+                };
+                self.cvx[c] = vx;
+                self.cvy[c] = vy;
+                usx[c] = vx;
+                usy[c] = vy;
+            }
+        }
+    }
+
+    /// Applies the cell solution to the particles: nodal velocity and temperature
+    /// increments (the transpose of the node → cell sharing), wall conditions, burn,
+    /// G2P (19), volumes from the EOS, and the P2G for the next step.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn advance(
+        &mut self,
+        grid: &Grid,
+        boundaries: &Boundaries,
+        material: &Material,
+        dt: f64,
+        time: f64,
+        ms_old: &[f64],
+        burnt: &[f64],
+        ts_old: &[f64],
+        ts_new: &[f64],
+        usx_new: &[f64],
+        usy_new: &[f64],
+        pressure: &[f64],
+        fixed: bool,
+    ) -> Sink<'_> {
+        self.sink_mass.fill(0.0);
+        self.sink_enthalpy.fill(0.0);
+        if self.is_empty() {
+            return Sink {
+                mass: &self.sink_mass,
+                enthalpy: &self.sink_enthalpy,
+                outflow: 0.0,
+            };
+        }
+        let (nx, ny) = (grid.nx(), grid.ny());
+        let share = |i: usize, n: usize| if i == 0 || i == n { 1.0 } else { 0.5 };
+        for n in 0..grid.n_nodes() {
+            let (i, j) = grid.node_ij(n);
+            let (mut dux, mut duy, mut dtt) = (0.0, 0.0, 0.0);
+            // Cells around the node, each with the node's share in it.
+            for (ci, cj) in [
+                (i.wrapping_sub(1), j.wrapping_sub(1)),
+                (i, j.wrapping_sub(1)),
+                (i.wrapping_sub(1), j),
+                (i, j),
+            ] {
+                if ci < nx && cj < ny {
+                    let c = grid.cell(ci, cj);
+                    if ms_old[c] > 0.0 {
+                        let w = share(i, nx) * share(j, ny);
+                        dux += w * (usx_new[c] - self.cvx[c]);
+                        duy += w * (usy_new[c] - self.cvy[c]);
+                        dtt += w * (ts_new[c] - ts_old[c]);
+                    }
+                }
+            }
+            if fixed {
+                self.fvx[n] = 0.0;
+                self.fvy[n] = 0.0;
+            } else {
+                self.fvx[n] = self.nvx[n] + dux;
+                self.fvy[n] = self.nvy[n] + duy;
+            }
+            self.ft[n] = self.nodes.temperature[n] + dtt;
+        }
+        // Walls: zero normal velocity of the solid; a moving wall prescribes the
+        // tangential velocity of the phases it drives.
+        for side in Side::ALL {
+            let bc = boundaries.side(side);
+            if !bc.is_wall() {
+                continue;
+            }
+            let tangential = bc
+                .tangential_velocity_at(time)
+                .filter(|(_, phase)| phase.includes_solid())
+                .map(|(u, _)| u);
+            for n in grid.boundary_nodes(side) {
+                if side.normal_axis() == 0 {
+                    self.fvx[n] = 0.0;
+                    if let Some(u) = tangential {
+                        self.fvy[n] = u;
+                    }
+                } else {
+                    self.fvy[n] = 0.0;
+                    if let Some(u) = tangential {
+                        self.fvx[n] = u;
+                    }
+                }
+            }
+        }
+        // Burn at the per-cell rate that removes the fraction the exchange burnt.
+        let mut any_burn = false;
+        for c in 0..grid.n_cells() {
+            let m = ms_old[c];
+            self.rate[c] = if m > 0.0 && burnt[c] > 0.0 {
+                any_burn = true;
+                let left = 1.0 - burnt[c] / m;
+                if left > 0.0 {
+                    -left.ln() / dt
+                } else {
+                    f64::MAX
+                }
+            } else {
+                0.0
+            };
+        }
+        self.burn.clear();
+        self.out.clear();
+        if any_burn {
+            self.pic.burn(
+                &mut self.particles,
+                BurnRate::PerCell(&self.rate),
+                dt,
+                &mut self.burn,
+            );
+        }
+        let update = NodeUpdate {
+            velocity_x: &self.fvx,
+            velocity_y: &self.fvy,
+            temperature: Some(&self.ft),
+        };
+        self.pic
+            .grid_to_particles(&mut self.particles, &self.nodes, &update, dt, &mut self.out);
+        for c in 0..grid.n_cells() {
+            let t = if self.cells.mass[c] > 0.0 {
+                ts_new[c]
+            } else {
+                300.0
+            };
+            self.rho[c] = material.solid_density(pressure[c], t);
+        }
+        self.particles.set_volume_from_cell_density(grid, &self.rho);
+        self.nodes_valid = false;
+        self.particles_to_grid(grid);
+        let hf = material.h_formation_solid;
+        let cp = material.cp_solid;
+        let tf = material.t_formation;
+        for c in 0..grid.n_cells() {
+            let m = self.burn.mass[c];
+            self.sink_mass[c] = m;
+            self.sink_enthalpy[c] = hf * m + cp * (self.burn.mass_temperature[c] - tf * m);
+        }
+        let outflow: f64 = self.out.mass.iter().sum();
+        Sink {
+            mass: &self.sink_mass,
+            enthalpy: &self.sink_enthalpy,
+            outflow,
+        }
+    }
+
+    pub(crate) fn total_mass(&self) -> f64 {
+        self.particles.mass.iter().sum()
+    }
+
+    /// `Σ m_p hs(T_p)`, J/m.
+    pub(crate) fn total_enthalpy(&self, m: &Material) -> f64 {
+        let t = self.particles.totals();
+        m.h_formation_solid * t.mass + m.cp_solid * (t.mass_temperature - m.t_formation * t.mass)
+    }
+
+    pub(crate) fn kinetic_energy(&self) -> f64 {
+        self.particles.totals().kinetic_energy
+    }
+
+    /// Largest longitudinal wave speed over the cells holding solid, m/s.
+    pub(crate) fn max_wave_speed(&self, m: &Material, rho_s: &[f64]) -> Option<f64> {
+        if self.is_empty() {
+            return None;
+        }
+        let mut best: Option<f64> = None;
+        for (c, &r) in rho_s.iter().enumerate() {
+            if self.cells.mass[c] > 0.0 {
+                let cl = m.solid_longitudinal_wave_speed(r);
+                best = Some(best.map_or(cl, |b: f64| b.max(cl)));
+            }
+        }
+        best
+    }
+}
