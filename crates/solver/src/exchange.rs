@@ -154,6 +154,12 @@ pub struct ExchangeParams {
     /// `Ms + Mg` burns completely in that sub-step (floor of the vanishing phase: the
     /// pore-burning term (16) diverges as θs → 0). Dimensionless, in [0, 1). Default 1e-12.
     pub vanishing_solid_fraction: f64,
+    /// If the predictor changes each temperature by less than this fraction of
+    /// `R0 T²/E` and burns less than this fraction of the solid, its result is accepted
+    /// without the mid-state corrector (the coefficients then change by ≈ this fraction
+    /// over the sub-step): the cheap path of quiet cells, two law evaluations instead of
+    /// four. 0 always corrects. Dimensionless, ≥ 0. Default 1e-3.
+    pub corrector_threshold: f64,
 }
 
 impl Default for ExchangeParams {
@@ -164,6 +170,7 @@ impl Default for ExchangeParams {
             reaction_activity_threshold: 1e-6,
             max_substeps: 4000,
             vanishing_solid_fraction: 1e-12,
+            corrector_threshold: 1e-3,
         }
     }
 }
@@ -205,6 +212,12 @@ impl ExchangeParams {
                 self.vanishing_solid_fraction,
                 (0.0..1.0).contains(&self.vanishing_solid_fraction),
                 "a value in [0, 1)",
+            ),
+            (
+                "corrector_threshold",
+                self.corrector_threshold,
+                self.corrector_threshold >= 0.0 && self.corrector_threshold.is_finite(),
+                "a finite value >= 0",
             ),
         ];
         for (field, value, ok, expected) in checks {
@@ -642,7 +655,8 @@ fn validate_input(input: &ExchangeInput, dt: f64) -> Result<(), ExchangeError> {
 /// `Ke` and `R` come from `laws`, enthalpies (10), heat capacities, the solid EOS (11)
 /// (for θ) and `E/R0` (for the temperature limit) from `material`. Sub-steps are taken
 /// only where the limits of `params` require them; an unconstrained call is one sub-step
-/// with four law evaluations (two of each). Allocates nothing.
+/// with four law evaluations (two of each), or two in a quiet cell
+/// ([`ExchangeParams::corrector_threshold`]). Allocates nothing.
 ///
 /// # Errors
 /// [`ExchangeError::InvalidParameter`] / [`ExchangeError::InvalidInput`] for parameters
@@ -685,6 +699,8 @@ pub fn integrate_cell<L: ExchangeLaws + ?Sized>(
     let limit_scale =
         params.max_temperature_change * material.gas_constant_molar / material.activation_energy;
     let burn_cap = params.max_burn_fraction * frame.ms0;
+    let skip_scale =
+        params.corrector_threshold * material.gas_constant_molar / material.activation_energy;
 
     let mut out = ExchangeOutcome {
         solid_temperature: s.ts,
@@ -731,22 +747,30 @@ pub fn integrate_cell<L: ExchangeLaws + ?Sized>(
             h = remaining;
         }
         // Predictor with the start coefficients, corrector with the mid-state ones.
-        let pred = advance(material, &frame, &s, c0, h).end;
-        let mid = Sub {
-            ms: 0.5 * (s.ms + pred.ms),
-            mg: 0.5 * (s.mg + pred.mg),
-            ts: 0.5 * (s.ts + pred.ts),
-            tg: 0.5 * (s.tg + pred.tg),
-        };
-        let valid_mid = mid.ts.is_finite() && mid.ts > 0.0 && mid.tg.is_finite() && mid.tg > 0.0;
-        let (trial, cm) = if valid_mid {
+        let pred_trial = advance(material, &frame, &s, c0, h);
+        let pred = pred_trial.end;
+        let valid_pred =
+            pred.ts.is_finite() && pred.ts > 0.0 && pred.tg.is_finite() && pred.tg > 0.0;
+        let quiet = valid_pred
+            && pred_trial.burnt <= params.corrector_threshold * s.ms
+            && (pred.ts - s.ts).abs() <= skip_scale * s.ts.min(pred.ts).powi(2)
+            && (pred.tg - s.tg).abs() <= skip_scale * s.tg.min(pred.tg).powi(2);
+        let (trial, cm) = if quiet {
+            (pred_trial, c0)
+        } else if valid_pred {
+            let mid = Sub {
+                ms: 0.5 * (s.ms + pred.ms),
+                mg: 0.5 * (s.mg + pred.mg),
+                ts: 0.5 * (s.ts + pred.ts),
+                tg: 0.5 * (s.tg + pred.tg),
+            };
             let cm = coefficients(material, laws, &frame, &mid)?;
             (advance(material, &frame, &s, cm, h), cm)
         } else {
-            (advance(material, &frame, &s, c0, h), c0)
+            (pred_trial, c0)
         };
         let e = trial.end;
-        let valid = valid_mid && e.ts.is_finite() && e.ts > 0.0 && e.tg.is_finite() && e.tg > 0.0;
+        let valid = valid_pred && e.ts.is_finite() && e.ts > 0.0 && e.tg.is_finite() && e.tg > 0.0;
         let mut ratio = if burn_cap > 0.0 {
             trial.burnt / burn_cap
         } else {
