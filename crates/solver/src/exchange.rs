@@ -58,17 +58,17 @@ pub trait ExchangeLaws {
 /// temperature of decision A3 and `ρg` from the gas EOS (12) at the fixed pressure, and
 /// `R` from the pore-burning law (16) with decision A7.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ModelLaws {
+pub struct ModelLaws<'a> {
     /// Material parameters (the laws' constants).
-    pub material: Material,
+    pub material: &'a Material,
     /// Slip speed `|ug − us|`, m/s, held fixed over the call (enters `Re'` of (18)).
     pub slip: f64,
 }
 
-impl ExchangeLaws for ModelLaws {
+impl ExchangeLaws for ModelLaws<'_> {
     #[inline]
     fn heat_exchange_coefficient(&self, s: &LocalState) -> f64 {
-        let m = &self.material;
+        let m = self.material;
         let t_select = m.regime_temperature(s.solid_temperature, s.gas_temperature);
         let rho_g = m.gas_density(s.pressure, s.gas_temperature);
         m.heat_exchange_coefficient(t_select, s.theta_g, rho_g, self.slip)
@@ -890,6 +890,22 @@ mod tests {
         assert!((ts - 0.475).abs() < 1e-15);
         assert!((ts + tg - 1.0).abs() < 1e-15);
         assert_eq!(f.volume_fractions(&m, 0.0, 300.0), (0.0, 1.0));
+    }
+
+    #[test]
+    fn params_deserialise_with_defaults_and_reject_unknown_fields() {
+        use serde::de::value::{Error, MapDeserializer};
+        let de = MapDeserializer::<_, Error>::new([("max_temperature_change", 0.2)].into_iter());
+        let p = ExchangeParams::deserialize(de).unwrap();
+        assert_eq!(
+            p,
+            ExchangeParams {
+                max_temperature_change: 0.2,
+                ..Default::default()
+            }
+        );
+        let de = MapDeserializer::<_, Error>::new([("max_temperatur_change", 0.2)].into_iter());
+        assert!(ExchangeParams::deserialize(de).is_err());
     }
 
     #[test]

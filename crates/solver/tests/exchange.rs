@@ -204,7 +204,7 @@ proptest! {
         let mut c = cell(&m, P0, ts, tg, theta_g);
         c.solid_heating = qs;
         c.gas_heating = qg;
-        let laws = ModelLaws { material: m, slip };
+        let laws = ModelLaws { material: &m, slip };
         let out = integrate_cell(&m, &laws, &Default::default(), &c, dt).unwrap();
         let h0 = enthalpy(&m, c.solid_mass, c.gas_mass, ts, tg);
         let h1 = enthalpy(&m, out.solid_mass, out.gas_mass, out.solid_temperature, out.gas_temperature);
@@ -475,7 +475,7 @@ fn burn_to_completion_is_positive_and_conservative() {
     // state is the adiabatic product gas: Tg = T^f + (H0/M − hg^f)/Cpg.
     let m = PBX9501;
     let laws = ModelLaws {
-        material: m,
+        material: &m,
         slip: 0.0,
     };
     let c0 = cell(&m, P0, 700.0, 700.0, 0.05);
@@ -529,7 +529,7 @@ fn zero_step_and_invalid_input() {
     let m = PBX9501;
     let c = cell(&m, P0, 400.0, 500.0, 0.05);
     let laws = ModelLaws {
-        material: m,
+        material: &m,
         slip: 1.0,
     };
     let out = integrate_cell(&m, &laws, &Default::default(), &c, 0.0).unwrap();
