@@ -78,6 +78,9 @@ pub struct Budgets {
     pub pressure_work: f64,
     /// Cumulative energy added by the heat sources, J/m.
     pub source_energy: f64,
+    /// Cumulative kinetic energy of the gas destroyed by the upwind transport of
+    /// momentum and returned to the gas enthalpy (total-energy consistency), J/m.
+    pub kinetic_dissipation: f64,
     /// Cumulative enthalpy that has left through the boundaries (net), J/m.
     pub enthalpy_outflow: f64,
     /// Initial enthalpy content, J/m.
@@ -86,10 +89,14 @@ pub struct Budgets {
 
 impl Budgets {
     /// The energy balance of the model's enthalpy equations (8), (9):
-    /// `enthalpy − enthalpy_initial − pressure_work − source_energy + enthalpy_outflow`,
-    /// J/m; zero up to round-off and the outer-iteration tolerance.
+    /// `enthalpy − enthalpy_initial − pressure_work − source_energy − kinetic_dissipation
+    /// + enthalpy_outflow`, J/m; zero up to round-off.
     pub fn energy_imbalance(&self) -> f64 {
-        self.enthalpy - self.enthalpy_initial - self.pressure_work - self.source_energy
+        self.enthalpy
+            - self.enthalpy_initial
+            - self.pressure_work
+            - self.source_energy
+            - self.kinetic_dissipation
             + self.enthalpy_outflow
     }
 }
@@ -205,6 +212,7 @@ struct Work {
     fxh: Vec<f64>,
     fxmx: Vec<f64>,
     fxmy: Vec<f64>,
+    fxk: Vec<f64>,
     fxs: Vec<f64>,
     uxg: Vec<f64>,
     uxs: Vec<f64>,
@@ -212,6 +220,11 @@ struct Work {
     fyh: Vec<f64>,
     fymx: Vec<f64>,
     fymy: Vec<f64>,
+    fyk: Vec<f64>,
+    pnx: Vec<f64>,
+    pny: Vec<f64>,
+    work: Vec<f64>,
+    diss: Vec<f64>,
     fys: Vec<f64>,
     uyg: Vec<f64>,
     uys: Vec<f64>,
@@ -275,6 +288,7 @@ impl Work {
             fxh: fx(),
             fxmx: fx(),
             fxmy: fx(),
+            fxk: fx(),
             fxs: fx(),
             uxg: fx(),
             uxs: fx(),
@@ -282,6 +296,11 @@ impl Work {
             fyh: fy(),
             fymx: fy(),
             fymy: fy(),
+            fyk: fy(),
+            pnx: c(),
+            pny: c(),
+            work: c(),
+            diss: c(),
             fys: fy(),
             uyg: fy(),
             uys: fy(),
@@ -933,6 +952,7 @@ impl Model {
             fh: f64,
             fmx: f64,
             fmy: f64,
+            fk: f64,
             fs: f64,
             coef: f64,
         }
@@ -981,18 +1001,18 @@ impl Model {
             let (up_g, qg) = if ug >= 0.0 {
                 (
                     lo,
-                    w.mg1[lo] / v + if advect2 { 0.5 * sg_lo * d } else { 0.0 },
+                    w.mg1[lo] / v + if advect2 { 0.5 * sg_lo } else { 0.0 },
                 )
             } else {
                 (
                     hi,
-                    w.mg1[hi] / v - if advect2 { 0.5 * sg_hi * d } else { 0.0 },
+                    w.mg1[hi] / v - if advect2 { 0.5 * sg_hi } else { 0.0 },
                 )
             };
             let qs = if us >= 0.0 {
-                w.ms1[lo] / v + if advect2 { 0.5 * ss_lo * d } else { 0.0 }
+                w.ms1[lo] / v + if advect2 { 0.5 * ss_lo } else { 0.0 }
             } else {
-                w.ms1[hi] / v - if advect2 { 0.5 * ss_hi * d } else { 0.0 }
+                w.ms1[hi] / v - if advect2 { 0.5 * ss_hi } else { 0.0 }
             };
             let fg = area * ug * qg;
             let hg = m.gas_enthalpy(w.tg1[up_g]);
@@ -1007,6 +1027,7 @@ impl Model {
                 fh: fg * hg,
                 fmx: fg * w.ugx_lag(up_g),
                 fmy: fg * w.ugy_lag(up_g),
+                fk: fg * w.ke_lag(up_g),
                 fs,
                 coef,
             }
@@ -1035,6 +1056,7 @@ impl Model {
                     w.fxh[f] = o.fh;
                     w.fxmx[f] = o.fmx;
                     w.fxmy[f] = o.fmy;
+                    w.fxk[f] = o.fk;
                     w.fxs[f] = o.fs;
                     if assemble {
                         self.system.ax[f] = o.coef;
@@ -1053,6 +1075,7 @@ impl Model {
                     w.fxh[f] = sign * o.fh;
                     w.fxmx[f] = sign * o.fmx;
                     w.fxmy[f] = sign * o.fmy;
+                    w.fxk[f] = sign * o.fk;
                     w.fxs[f] = sign * o.fs;
                     w.out_gas += o.fg;
                     w.out_enthalpy += o.fh;
@@ -1085,6 +1108,7 @@ impl Model {
                     w.fyh[f] = o.fh;
                     w.fymx[f] = o.fmx;
                     w.fymy[f] = o.fmy;
+                    w.fyk[f] = o.fk;
                     w.fys[f] = o.fs;
                     if assemble {
                         self.system.ay[f] = o.coef;
@@ -1103,6 +1127,7 @@ impl Model {
                     w.fyh[f] = sign * o.fh;
                     w.fymx[f] = sign * o.fmx;
                     w.fymy[f] = sign * o.fmy;
+                    w.fyk[f] = sign * o.fk;
                     w.fys[f] = sign * o.fs;
                     w.out_gas += o.fg;
                     w.out_enthalpy += o.fh;
@@ -1135,6 +1160,7 @@ impl Model {
                 fh: 0.0,
                 fmx: 0.0,
                 fmy: 0.0,
+                fk: 0.0,
                 fs: 0.0,
                 coef: 0.0,
             };
@@ -1179,6 +1205,7 @@ impl Model {
                 fh: fg * hg,
                 fmx: fg * w.ugx_lag(c),
                 fmy: fg * w.ugy_lag(c),
+                fk: fg * w.ke_lag(c),
                 fs,
                 coef,
             }
@@ -1201,11 +1228,33 @@ impl Model {
                 let ms = w.ms1[c] - dt * net_s;
                 let p = w.p[c];
                 let p0 = self.gas.pressure[c];
-                // θg Dp/Dt (A10): θg V (Δp + Δt ug·∇p), with the Lagrangian velocity.
+                // θg Dp/Dt (A10): θg V (Δp + Δt ū·∇p), ū the mean of the start and
+                // Lagrangian velocities, so that the work on the enthalpy is exactly
+                // the negative of the pressure work on the kinetic energy.
                 let ugx = w.uhgx[c] - w.beta_g[c] * w.gpx[c];
                 let ugy = w.uhgy[c] - w.beta_g[c] * w.gpy[c];
-                let work = w.theta_g0[c] * v * ((p - p0) + dt * (ugx * w.gpx[c] + ugy * w.gpy[c]));
-                let h = w.mg1[c] * m.gas_enthalpy(w.tg1[c]) - dt * net_h + work;
+                let ubx = 0.5 * (ugx + w.ugx1[c]);
+                let uby = 0.5 * (ugy + w.ugy1[c]);
+                let work = w.theta_g0[c] * v * ((p - p0) + dt * (ubx * w.gpx[c] + uby * w.gpy[c]));
+                // Momentum after transport, and the kinetic energy the upwind transport
+                // destroys (conservatively advected KE minus the KE of the advected
+                // momentum): returned to the enthalpy, so that total energy is conserved
+                // and shocks move at the right speed.
+                let net_px = w.fxmx[fr] - w.fxmx[fl] + w.fymx[ft] - w.fymx[fb];
+                let net_py = w.fxmy[fr] - w.fxmy[fl] + w.fymy[ft] - w.fymy[fb];
+                let net_k = w.fxk[fr] - w.fxk[fl] + w.fyk[ft] - w.fyk[fb];
+                let px = w.mg1[c] * ugx - dt * net_px;
+                let py = w.mg1[c] * ugy - dt * net_py;
+                let diss = if mg > floor {
+                    0.5 * w.mg1[c] * (ugx * ugx + ugy * ugy) - dt * net_k - 0.5 * (px * px + py * py) / mg
+                } else {
+                    0.0
+                };
+                w.pnx[c] = px;
+                w.pny[c] = py;
+                w.work[c] = work;
+                w.diss[c] = diss;
+                let h = w.mg1[c] * m.gas_enthalpy(w.tg1[c]) - dt * net_h + work + diss;
                 w.mg_new[c] = mg;
                 w.ms_new[c] = ms;
                 w.hg_new[c] = h;
@@ -1345,50 +1394,39 @@ impl Model {
     /// largest temperature change (in units of R0T²/E) of the step.
     fn commit_gas(&mut self, dt: f64) -> (f64, f64) {
         let g = self.grid;
-        let (nx, ny) = (g.nx(), g.ny());
         let v = g.cell_volume();
         let floor = MASS_FLOOR * v;
         let w = &mut self.w;
         let mut max_dp = 0.0f64;
         let max_dt = w.max_dtemp;
         let mut work_total = 0.0;
-        for j in 0..ny {
-            for i in 0..nx {
-                let c = g.cell(i, j);
-                let fl = g.xface(i, j);
-                let fr = g.xface(i + 1, j);
-                let fb = g.yface(i, j);
-                let ft = g.yface(i, j + 1);
-                let ugx = w.uhgx[c] - w.beta_g[c] * w.gpx[c];
-                let ugy = w.uhgy[c] - w.beta_g[c] * w.gpy[c];
-                let px = w.mg1[c] * ugx - dt * (w.fxmx[fr] - w.fxmx[fl] + w.fymx[ft] - w.fymx[fb]);
-                let py = w.mg1[c] * ugy - dt * (w.fxmy[fr] - w.fxmy[fl] + w.fymy[ft] - w.fymy[fb]);
-                let p = w.p[c];
-                let p0 = self.gas.pressure[c];
-                work_total +=
-                    w.theta_g0[c] * v * ((p - p0) + dt * (ugx * w.gpx[c] + ugy * w.gpy[c]));
-                max_dp = max_dp.max(((p - p0) / p0).abs());
-                let mg = w.mg_new[c].max(0.0);
-                self.gas.mass[c] = mg;
-                if mg > floor {
-                    self.gas.velocity_x[c] = px / mg;
-                    self.gas.velocity_y[c] = py / mg;
-                    self.gas.temperature[c] = w.tg_new[c];
-                } else {
-                    self.gas.velocity_x[c] = w.uhsx[c] - w.beta_s[c] * w.gpx[c];
-                    self.gas.velocity_y[c] = w.uhsy[c] - w.beta_s[c] * w.gpy[c];
-                    self.gas.temperature[c] = w.ts1[c];
-                }
-                self.gas.pressure[c] = p;
-                // Solid cell velocity after drag and pressure (for the nodes).
-                w.usx[c] = w.uhsx[c] - w.beta_s[c] * w.gpx[c];
-                w.usy[c] = w.uhsy[c] - w.beta_s[c] * w.gpy[c];
+        let mut diss_total = 0.0;
+        for c in 0..g.n_cells() {
+            let p = w.p[c];
+            let p0 = self.gas.pressure[c];
+            work_total += w.work[c];
+            diss_total += w.diss[c];
+            max_dp = max_dp.max(((p - p0) / p0).abs());
+            let mg = w.mg_new[c].max(0.0);
+            self.gas.mass[c] = mg;
+            if mg > floor {
+                self.gas.velocity_x[c] = w.pnx[c] / mg;
+                self.gas.velocity_y[c] = w.pny[c] / mg;
+                self.gas.temperature[c] = w.tg_new[c];
+            } else {
+                self.gas.velocity_x[c] = w.uhsx[c] - w.beta_s[c] * w.gpx[c];
+                self.gas.velocity_y[c] = w.uhsy[c] - w.beta_s[c] * w.gpy[c];
+                self.gas.temperature[c] = w.ts1[c];
             }
+            self.gas.pressure[c] = p;
+            // Solid cell velocity after drag and pressure (for the nodes).
+            w.usx[c] = w.uhsx[c] - w.beta_s[c] * w.gpx[c];
+            w.usy[c] = w.uhsy[c] - w.beta_s[c] * w.gpy[c];
         }
-        let w = &self.w;
         self.budgets.gas_outflow += dt * w.out_gas;
         self.budgets.enthalpy_outflow += dt * w.out_enthalpy;
         self.budgets.pressure_work += work_total;
+        self.budgets.kinetic_dissipation += diss_total;
         self.budgets.source_energy += w.qs.iter().sum::<f64>();
         (max_dp, max_dt)
     }
@@ -1501,5 +1539,11 @@ impl Work {
     #[inline]
     fn ugy_lag(&self, c: usize) -> f64 {
         self.uhgy[c] - self.beta_g[c] * self.gpy[c]
+    }
+    /// Specific kinetic energy of the Lagrangian gas velocity of cell `c`.
+    #[inline]
+    fn ke_lag(&self, c: usize) -> f64 {
+        let (u, v) = (self.ugx_lag(c), self.ugy_lag(c));
+        0.5 * (u * u + v * v)
     }
 }
