@@ -49,23 +49,50 @@ pub enum RegimeArg {
 
 /// Arguments of `ignis laws`.
 #[derive(Debug, Clone, Args)]
-#[command(after_help = "Sweep columns: unsuffixed at Ts = Tg = T; `_hot_gas` at Ts = --t-solid, \
-Tg = T. All quantities SI. Exit code 2 on bad arguments.")]
+#[command(
+    after_help = "Sweep columns: unsuffixed at Ts = Tg = T; `_hot_gas` at Ts = --t-solid, \
+Tg = T. All quantities SI. Exit code 2 on bad arguments."
+)]
 pub struct LawsArgs {
     /// Solid temperature Ts, K (> 0).
-    #[arg(long, value_name = "K", default_value_t = 300.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "K",
+        default_value_t = 300.0,
+        allow_negative_numbers = true
+    )]
     pub t_solid: f64,
     /// Gas temperature Tg, K (> 0).
-    #[arg(long, value_name = "K", default_value_t = 300.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "K",
+        default_value_t = 300.0,
+        allow_negative_numbers = true
+    )]
     pub t_gas: f64,
     /// Gas volume fraction θg, in the open interval (0, 1).
-    #[arg(long, value_name = "X", default_value_t = 0.02, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "X",
+        default_value_t = 0.02,
+        allow_negative_numbers = true
+    )]
     pub theta_g: f64,
     /// Slip velocity ug − us, m/s (its magnitude enters the laws).
-    #[arg(long, value_name = "M_PER_S", default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "M_PER_S",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
     pub slip: f64,
     /// Pressure p, Pa (> 0).
-    #[arg(long, value_name = "PA", default_value_t = 50.33e6, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "PA",
+        default_value_t = 50.33e6,
+        allow_negative_numbers = true
+    )]
     pub pressure: f64,
     /// Temperature selecting the regimes of (17) and (18); default: the material's
     /// `regime_temperature` (solid for PBX 9501).
@@ -123,9 +150,10 @@ impl Sweep {
             )));
         }
         let num = |name: &str, s: &str| -> Result<f64> {
-            let v: f64 = s.trim().parse().map_err(|_| {
-                usage(format!("--sweep `{spec}`: {name} `{s}` is not a number"))
-            })?;
+            let v: f64 = s
+                .trim()
+                .parse()
+                .map_err(|_| usage(format!("--sweep `{spec}`: {name} `{s}` is not a number")))?;
             if !v.is_finite() {
                 return Err(usage(format!("--sweep `{spec}`: {name} must be finite")));
             }
@@ -279,7 +307,10 @@ fn load_material(args: &LawsArgs) -> Result<Material> {
         None => Material::default(),
         Some(path) => {
             let text = std::fs::read_to_string(path).map_err(|e| {
-                usage(format!("cannot read material file `{}`: {e}", path.display()))
+                usage(format!(
+                    "cannot read material file `{}`: {e}",
+                    path.display()
+                ))
             })?;
             ron::from_str::<Material>(&text)
                 .map_err(|e| usage(format!("{}:{e}", path.display())))?
@@ -302,7 +333,11 @@ pub const TABLE: &[(&str, &str, &str)] = &[
     ("theta_g", "1", "gas volume fraction"),
     ("slip", "m/s", "slip velocity ug - us"),
     ("pressure", "Pa", "pressure"),
-    ("regime_temperature", "K", "temperature selecting regimes of (17), (18) (A3)"),
+    (
+        "regime_temperature",
+        "K",
+        "temperature selecting regimes of (17), (18) (A3)",
+    ),
     ("rho_s", "kg/m^3", "solid density (11)"),
     ("rho_g", "kg/m^3", "gas density (12)"),
     ("drho_s_dp", "kg/(m^3 Pa)", "d rho_s / dp (11)"),
@@ -314,25 +349,49 @@ pub const TABLE: &[(&str, &str, &str)] = &[
     ("elastic_wave_speed", "m/s", "solid longitudinal wave speed"),
     ("h_s", "J/kg", "solid specific enthalpy (10)"),
     ("h_g", "J/kg", "gas specific enthalpy (10)"),
-    ("re_p", "1", "drag Reynolds number th_g rho_g |u| dp / mu_g (17)"),
-    ("re_p_nusselt", "1", "Nusselt Reynolds number rho_g |u| dp / mu_g (18)"),
+    (
+        "re_p",
+        "1",
+        "drag Reynolds number th_g rho_g |u| dp / mu_g (17)",
+    ),
+    (
+        "re_p_nusselt",
+        "1",
+        "Nusselt Reynolds number rho_g |u| dp / mu_g (18)",
+    ),
     ("drag_regime", "-", "regime of (17)"),
     ("k_gs", "kg/(m^3 s)", "drag coefficient Kgs (17)"),
     ("nusselt_regime", "-", "regime of (18)"),
     ("nusselt", "1", "Nusselt number (18)"),
     ("k_e", "W/(m^3 K)", "heat-exchange coefficient Ke (18)"),
-    ("heat_exchange_to_solid", "W/m^3", "Ke th_s th_g (Tg - Ts), gained by solid"),
+    (
+        "heat_exchange_to_solid",
+        "W/m^3",
+        "Ke th_s th_g (Tg - Ts), gained by solid",
+    ),
     ("arrhenius_rate", "1/s", "Arrhenius rate R_A(Ts) (2)"),
     ("arrhenius_rate_gas", "1/s", "Arrhenius rate R_A(Tg) (2)"),
-    ("thermal_diffusivity", "m^2/s", "solid thermal diffusivity Ds (A6)"),
+    (
+        "thermal_diffusivity",
+        "m^2/s",
+        "solid thermal diffusivity Ds (A6)",
+    ),
     ("combustion_wave_speed", "m/s", "sqrt(Ds R_A(Tg)) (13)"),
     ("front_thickness", "m", "front thickness w(Tg) (14)"),
     ("phi", "1", "composition correction phi (15)"),
     ("wave_speed_gas", "m/s", "u_c = phi sqrt(Ds R_A(Tg)) (15)"),
     ("wave_speed_solid", "m/s", "u_s = phi sqrt(Ds R_A(Ts)) (16)"),
-    ("subgrid_rate", "1/s", "pore-burning term of (16), max(0, .) (A7)"),
+    (
+        "subgrid_rate",
+        "1/s",
+        "pore-burning term of (16), max(0, .) (A7)",
+    ),
     ("reaction_rate", "1/s", "effective reaction rate R (16)"),
-    ("mass_transfer_rate", "kg/(m^3 s)", "m_dot = th_s rho_s R (1)"),
+    (
+        "mass_transfer_rate",
+        "kg/(m^3 s)",
+        "m_dot = th_s rho_s R (1)",
+    ),
 ];
 
 fn write_table(out: &mut impl Write, eval: &Evaluation) -> Result<()> {
@@ -341,7 +400,11 @@ fn write_table(out: &mut impl Write, eval: &Evaluation) -> Result<()> {
         out,
         "ignis laws: PBX 9501 model laws at one state (SI units)\n"
     )?;
-    writeln!(out, "{:<24} {:>16}  {:<13} meaning", "quantity", "value", "unit")?;
+    writeln!(
+        out,
+        "{:<24} {:>16}  {:<13} meaning",
+        "quantity", "value", "unit"
+    )?;
     writeln!(out, "{}", "-".repeat(96))?;
     for (key, unit, meaning) in TABLE {
         let v = &value[*key];
@@ -412,7 +475,9 @@ fn write_csv(out: &mut impl Write, rows: &[SweepRow]) -> Result<()> {
 fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite() && *v > 0.0)
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
     if !lo.is_finite() {
         return (1e-1, 1e1);
     }
@@ -467,7 +532,9 @@ fn draw_plot(path: &Path, rows: &[SweepRow], base: &State) -> Result<()> {
         ),
         (
             "R (16), Ts = --t-solid, Tg = T (pore burning)",
-            rows.iter().map(|r| (r.t, r.hot_gas.reaction_rate)).collect(),
+            rows.iter()
+                .map(|r| (r.t, r.hot_gas.reaction_rate))
+                .collect(),
             RGBColor(0, 150, 0),
         ),
     ];
@@ -514,11 +581,17 @@ fn draw_plot(path: &Path, rows: &[SweepRow], base: &State) -> Result<()> {
                 )))
                 .map_err(|e| err(&e))?
                 .label(*label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
+                });
         }
         chart
             .configure_series_labels()
-            .position(if i == 2 { SeriesLabelPosition::LowerRight } else { SeriesLabelPosition::UpperRight })
+            .position(if i == 2 {
+                SeriesLabelPosition::LowerRight
+            } else {
+                SeriesLabelPosition::UpperRight
+            })
             .label_font((font, 15))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
@@ -540,11 +613,25 @@ mod tests {
         assert_eq!(t.len(), 226);
         assert_eq!(t[0], 250.0);
         assert_eq!(*t.last().unwrap(), 2500.0);
-        assert_eq!(Sweep::parse("300:300:1").unwrap().temperatures(), vec![300.0]);
+        assert_eq!(
+            Sweep::parse("300:300:1").unwrap().temperatures(),
+            vec![300.0]
+        );
         assert_eq!(Sweep::parse("0.5:1.0:0.1").unwrap().temperatures().len(), 6);
         for bad in [
-            "", "250", "250:2500", "a:2500:10", "250:2500:0", "250:2500:-1", "2500:250:10",
-            "0:100:1", "-5:100:1", "250:inf:10", "nan:300:1", "1:1e9:1e-3", "1:2:3:4",
+            "",
+            "250",
+            "250:2500",
+            "a:2500:10",
+            "250:2500:0",
+            "250:2500:-1",
+            "2500:250:10",
+            "0:100:1",
+            "-5:100:1",
+            "250:inf:10",
+            "nan:300:1",
+            "1:1e9:1e-3",
+            "1:2:3:4",
         ] {
             let e = Sweep::parse(bad).expect_err(bad);
             assert!(e.downcast_ref::<UsageError>().is_some(), "{bad}");
@@ -556,7 +643,10 @@ mod tests {
         let v = serde_json::to_value(Material::default().evaluate(&State::default())).unwrap();
         let keys: Vec<&String> = v.as_object().unwrap().keys().collect();
         for k in &keys {
-            assert!(TABLE.iter().any(|r| r.0 == k.as_str()), "{k} has no table row");
+            assert!(
+                TABLE.iter().any(|r| r.0 == k.as_str()),
+                "{k} has no table row"
+            );
         }
         assert_eq!(keys.len(), TABLE.len());
     }

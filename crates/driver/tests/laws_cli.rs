@@ -274,10 +274,7 @@ fn bad_material_file_exits_2() {
     assert_usage_error(&["laws", "--material", bad.to_str().unwrap()], "k_solids");
     let invalid = dir.path().join("invalid.ron");
     std::fs::write(&invalid, "(mu_gas: -1.0)").unwrap();
-    assert_usage_error(
-        &["laws", "--material", invalid.to_str().unwrap()],
-        "mu_gas",
-    );
+    assert_usage_error(&["laws", "--material", invalid.to_str().unwrap()], "mu_gas");
 }
 
 #[test]
@@ -360,10 +357,7 @@ fn sweep_csv_tabulates_the_laws() {
         for (key, w) in &want {
             if let Some(j) = header.iter().position(|h| h == key) {
                 let g: f64 = row[j].parse().unwrap();
-                assert!(
-                    (g - w).abs() <= 1e-9 * w.abs(),
-                    "{key} at {t}: {g} vs {w}"
-                );
+                assert!((g - w).abs() <= 1e-9 * w.abs(), "{key} at {t}: {g} vs {w}");
             }
         }
         let hot = model(350.0, t, 0.02, 0.0, P0);

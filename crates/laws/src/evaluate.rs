@@ -195,8 +195,7 @@ impl Material {
             nusselt_regime: self.nusselt_regime(t_sel),
             nusselt: self.nusselt(t_sel, rho_g, slip),
             k_e,
-            heat_exchange_to_solid: exchange::heat_exchange(k_e, theta_s, theta_g, ts, tg)
-                .to_solid,
+            heat_exchange_to_solid: exchange::heat_exchange(k_e, theta_s, theta_g, ts, tg).to_solid,
             arrhenius_rate: rates.arrhenius,
             arrhenius_rate_gas: self.arrhenius_rate(tg),
             thermal_diffusivity: self.thermal_diffusivity(),

@@ -93,7 +93,10 @@ pub struct BurnTransfer {
 pub fn burn_transfer(mdot: f64, us: [f64; 2], hs: f64) -> BurnTransfer {
     BurnTransfer {
         mass: Transfer::to_gas(mdot),
-        momentum: [Transfer::to_gas(mdot * us[0]), Transfer::to_gas(mdot * us[1])],
+        momentum: [
+            Transfer::to_gas(mdot * us[0]),
+            Transfer::to_gas(mdot * us[1]),
+        ],
         enthalpy: Transfer::to_gas(mdot * hs),
     }
 }

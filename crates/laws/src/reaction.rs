@@ -78,8 +78,8 @@ impl Material {
     #[inline]
     pub fn phi(&self, ts: f64, tg: f64) -> f64 {
         let alpha = (tg - ts) / ts;
-        let beta =
-            (self.activation_energy * (tg - ts) / (self.gas_constant_molar * ts * ts)).max(BETA_MIN);
+        let beta = (self.activation_energy * (tg - ts) / (self.gas_constant_molar * ts * ts))
+            .max(BETA_MIN);
         std::f64::consts::SQRT_2 / beta * (1.0 + (PHI_CONSTANT - 3.0 * alpha) / beta)
     }
 

@@ -42,14 +42,18 @@ fn derived_check_values_of_model_section_7() {
 #[test]
 fn eos_by_hand() {
     // 1829.984 + 0.160526 * 50.33 = 1838.06327 at T0; at 600 K divide by 1 + 1.47e-4*300.
-    close(M.solid_density(P0, 300.0), 1838.063_273_58, 1e-11);
-    close(M.solid_density(P0, 600.0), 1838.063_273_58 / 1.0441, 1e-11);
+    close(M.solid_density(P0, 300.0), 1838.06327358, 1e-11);
+    close(M.solid_density(P0, 600.0), 1838.06327358 / 1.0441, 1e-11);
     // 2.9378e-3 * 50.33e6 = 147859.474 → / 300 K.
     close(M.gas_density(P0, 300.0), 147_859.474 / 300.0, 1e-12);
     close(M.gas_density_dp(300.0), 2.9378e-3 / 300.0, 1e-14);
     close(M.gas_density_dt(P0, 300.0), -147_859.474 / 90_000.0, 1e-12);
     close(M.solid_density_dp(300.0), 1.60526e-7, 1e-14);
-    close(M.solid_density_dt(P0, 300.0), -1.47e-4 * 1838.063_273_58, 1e-11);
+    close(
+        M.solid_density_dt(P0, 300.0),
+        -1.47e-4 * 1838.06327358,
+        1e-11,
+    );
 }
 
 // ---------------------------------------------------------------- drag (17)
@@ -71,16 +75,28 @@ fn drag_cold_regime_and_293k_breakpoint() {
 #[test]
 fn drag_softening_regime() {
     // 8.6276e8 − 5.38163e6 * 80 = 432229600.
-    close(M.drag_coefficient(373.0, 0.02, 400.0, 1.0), 432_229_600.0, 1e-13);
+    close(
+        M.drag_coefficient(373.0, 0.02, 400.0, 1.0),
+        432_229_600.0,
+        1e-13,
+    );
     // Independent of θg, ρg and slip.
-    close(M.drag_coefficient(373.0, 0.95, 10.0, 100.0), 432_229_600.0, 1e-13);
+    close(
+        M.drag_coefficient(373.0, 0.95, 10.0, 100.0),
+        432_229_600.0,
+        1e-13,
+    );
 }
 
 #[test]
 fn drag_jump_at_453k_is_as_printed() {
     // Cold side: 8.6276e8 − 5.38163e6 * 160 = 1699200 (A4: "1.70e6").
     assert_eq!(M.drag_regime(453.0, 0.02), DragRegime::Softening);
-    close(M.drag_coefficient(453.0, 0.02, 300.0, 0.0), 1_699_200.0, 1e-10);
+    close(
+        M.drag_coefficient(453.0, 0.02, 300.0, 0.0),
+        1_699_200.0,
+        1e-10,
+    );
     // Hot side, Ergun at θg = 0.02, no slip: 288.26 * 0.98 / 0.02² * 2.406e-5 / 1e-8
     // = 288.26 * 2450 * 2406 = 1699206222 (A4: "≈ 2e9").
     assert_eq!(M.drag_regime(453.001, 0.02), DragRegime::Ergun);
@@ -94,7 +110,11 @@ fn drag_jump_at_453k_is_as_printed() {
     let c: f64 = 1_699_200.0 / (288.26 * 2406.0);
     let theta_eq = ((1.0 + 4.0 * c).sqrt() - 1.0) / (2.0 * c);
     assert!((theta_eq - 0.4666).abs() < 1e-4, "{theta_eq}");
-    close(M.drag_coefficient(453.5, theta_eq, 300.0, 0.0), 1_699_200.0, 1e-9);
+    close(
+        M.drag_coefficient(453.5, theta_eq, 300.0, 0.0),
+        1_699_200.0,
+        1e-9,
+    );
 }
 
 #[test]
@@ -291,7 +311,8 @@ fn reaction_rate_by_hand() {
     let ds = 0.754 / (1829.984 * 1717.0);
     let beta: f64 = 149_000.0 * 900.0 / (8.31439 * 90_000.0);
     let phi = std::f64::consts::SQRT_2 / beta * (1.0 + (1.344 - 9.0) / beta);
-    let sub = 2.0 * 0.02 * phi * ((ds * ra(1200.0)).sqrt() - (ds * ra(300.0)).sqrt()) / (0.98 * 5e-5);
+    let sub =
+        2.0 * 0.02 * phi * ((ds * ra(1200.0)).sqrt() - (ds * ra(300.0)).sqrt()) / (0.98 * 5e-5);
     let r = M.reaction_rates(300.0, 1200.0, 0.02);
     close(r.subgrid, sub, 1e-12);
     close(r.total, ra(300.0) + sub, 1e-12);
