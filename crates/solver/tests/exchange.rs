@@ -560,3 +560,42 @@ fn zero_step_and_invalid_input() {
         }
     ));
 }
+
+#[test]
+fn hot_spot_heating_at_production_step() {
+    // A8 sources q_k = θk ρk Cpk (T_hot − T0)/t_heat heat both phases at the same rate, so
+    // with the paper's laws and Δt = 1e-7 s both reach T_hot = 600 K at t_heat = 1e-4 s,
+    // plus the reaction heat: the burnt fraction over the heating is
+    // ≈ R_A(600 K)·t_heat·(R0 T²/E)/ΔT ≈ 4e-6. That heat goes to the gas (A12); above
+    // 473 K the Nusselt law gives Nu = 2 at zero slip (Ke ≈ 3e6 W m⁻³ K⁻¹), so the gas
+    // keeps part of it: Ts stays at T_hot (to < 0.01 K), Tg lies between T_hot and the
+    // no-exchange bound T_hot + dm (hs(T_hot) − hg(T0))/(Mg Cpg). One sub-step per call.
+    let m = PBX9501;
+    let laws = ModelLaws {
+        material: &m,
+        slip: 0.0,
+    };
+    let (t0, t_hot, t_heat, dt) = (300.0, 600.0, 1e-4, 1e-7);
+    let mut c = cell(&m, P0, t0, t0, 0.02);
+    c.solid_heating = c.theta_s * m.solid_density(P0, t0) * m.cp_solid * (t_hot - t0) / t_heat;
+    c.gas_heating = c.theta_g * m.gas_density(P0, t0) * m.cp_gas * (t_hot - t0) / t_heat;
+    let ms0 = c.solid_mass;
+    for _ in 0..1000 {
+        let out = integrate_cell(&m, &laws, &Default::default(), &c, dt).unwrap();
+        assert_eq!(out.substeps, 1);
+        assert!(out.energy_imbalance().abs() <= 1e-12 * out.enthalpy_initial);
+        c = next(&c, &out);
+    }
+    let dm = ms0 - c.solid_mass;
+    let tg_bound =
+        t_hot + dm * (m.solid_enthalpy(t_hot) - m.gas_enthalpy(t0)) / (c.gas_mass * m.cp_gas);
+    println!(
+        "hot spot: Ts = {:.5} K, Tg = {:.5} K (no-exchange bound {tg_bound:.5} K), burnt fraction {:.2e}",
+        c.solid_temperature,
+        c.gas_temperature,
+        dm / ms0
+    );
+    assert!(dm > 0.0 && dm / ms0 < 1e-5);
+    assert!(c.solid_temperature >= t_hot - 1e-6 && c.solid_temperature <= t_hot + 0.01);
+    assert!(c.gas_temperature > c.solid_temperature && c.gas_temperature < tg_bound);
+}
