@@ -999,15 +999,9 @@ impl Model {
             let ug = 0.5 * (uhg_lo + uhg_hi) - bg * dp;
             let us = 0.5 * (uhs_lo + uhs_hi) - bs * dp;
             let (up_g, qg) = if ug >= 0.0 {
-                (
-                    lo,
-                    w.mg1[lo] / v + if advect2 { 0.5 * sg_lo } else { 0.0 },
-                )
+                (lo, w.mg1[lo] / v + if advect2 { 0.5 * sg_lo } else { 0.0 })
             } else {
-                (
-                    hi,
-                    w.mg1[hi] / v - if advect2 { 0.5 * sg_hi } else { 0.0 },
-                )
+                (hi, w.mg1[hi] / v - if advect2 { 0.5 * sg_hi } else { 0.0 })
             };
             let qs = if us >= 0.0 {
                 w.ms1[lo] / v + if advect2 { 0.5 * ss_lo } else { 0.0 }
@@ -1246,7 +1240,9 @@ impl Model {
                 let px = w.mg1[c] * ugx - dt * net_px;
                 let py = w.mg1[c] * ugy - dt * net_py;
                 let diss = if mg > floor {
-                    0.5 * w.mg1[c] * (ugx * ugx + ugy * ugy) - dt * net_k - 0.5 * (px * px + py * py) / mg
+                    0.5 * w.mg1[c] * (ugx * ugx + ugy * ugy)
+                        - dt * net_k
+                        - 0.5 * (px * px + py * py) / mg
                 } else {
                     0.0
                 };
@@ -1342,8 +1338,17 @@ impl Model {
                 })?;
             lin_iters += info.iterations;
             direct = info.direct;
+            // Damped Newton: no cell may lose more than half its pressure in one
+            // iteration (the linearised EOS can overshoot into p < 0 for large Δt).
+            let mut alpha = 1.0f64;
             for c in 0..self.grid.n_cells() {
-                let p = self.w.p[c] + self.w.rhs[c];
+                let d = self.w.rhs[c];
+                if d < 0.0 {
+                    alpha = alpha.min(0.5 * self.w.p[c] / -d);
+                }
+            }
+            for c in 0..self.grid.n_cells() {
+                let p = self.w.p[c] + alpha * self.w.rhs[c];
                 if !(p > 0.0 && p.is_finite()) {
                     return Err(StepError::OutOfRange {
                         time: self.time,

@@ -50,13 +50,20 @@ impl Riemann {
             }
         }
         let u = 0.5 * (l[1] + r[1]) + 0.5 * (Self::f(g, p, r).0 - Self::f(g, p, l).0);
-        Self { g, l, r, p_star: p, u_star: u }
+        Self {
+            g,
+            l,
+            r,
+            p_star: p,
+            u_star: u,
+        }
     }
     /// Speed of the right shock (the problem has p* > pR).
     fn shock_speed(&self) -> f64 {
         let g = self.g;
         let cr = self.sound(self.r);
-        self.r[1] + cr * ((g + 1.0) / (2.0 * g) * self.p_star / self.r[2] + (g - 1.0) / (2.0 * g)).sqrt()
+        self.r[1]
+            + cr * ((g + 1.0) / (2.0 * g) * self.p_star / self.r[2] + (g - 1.0) / (2.0 * g)).sqrt()
     }
     fn rho_star_right(&self) -> f64 {
         let g = self.g;
@@ -155,15 +162,26 @@ fn shock_tube_matches_exact_riemann_solution() {
     let m = material();
     let rho_l = m.gas_density(1e6, 500.0);
     let r = run(400, Advection::Upwind);
-    eprintln!("400 cells upwind: L1/ρL = {:.4}, shock off by {:.2} cells", r.l1 / rho_l, r.shock_error_cells);
+    eprintln!(
+        "400 cells upwind: L1/ρL = {:.4}, shock off by {:.2} cells",
+        r.l1 / rho_l,
+        r.shock_error_cells
+    );
     // Tolerances of issue 4: L1 error (domain mean) ≤ 4 % of ρL, shock within 2 cells.
     assert!(r.l1 <= 0.04 * rho_l, "L1 = {} of ρL", r.l1 / rho_l);
-    assert!(r.shock_error_cells <= 2.0, "shock off by {} cells", r.shock_error_cells);
+    assert!(
+        r.shock_error_cells <= 2.0,
+        "shock off by {} cells",
+        r.shock_error_cells
+    );
 }
 
 #[test]
 fn shock_tube_error_falls_with_refinement() {
-    let runs: Vec<Run> = [200, 400, 800].iter().map(|&n| run(n, Advection::Upwind)).collect();
+    let runs: Vec<Run> = [200, 400, 800]
+        .iter()
+        .map(|&n| run(n, Advection::Upwind))
+        .collect();
     for r in &runs {
         eprintln!("shock off by {:.2} cells", r.shock_error_cells);
     }
@@ -178,7 +196,12 @@ fn shock_tube_second_order_option() {
     let rho_l = m.gas_density(1e6, 500.0);
     let r = run(400, Advection::VanLeer);
     let up = run(400, Advection::Upwind);
-    eprintln!("400 cells van Leer: L1/ρL = {:.4} (upwind {:.4}), shock off by {:.2} cells", r.l1 / rho_l, up.l1 / rho_l, r.shock_error_cells);
+    eprintln!(
+        "400 cells van Leer: L1/ρL = {:.4} (upwind {:.4}), shock off by {:.2} cells",
+        r.l1 / rho_l,
+        up.l1 / rho_l,
+        r.shock_error_cells
+    );
     assert!(r.l1 <= 0.04 * rho_l);
     assert!(r.shock_error_cells <= 2.0);
     // The limited reconstruction must be at least as accurate as upwind.
