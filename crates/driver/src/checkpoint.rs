@@ -107,7 +107,8 @@ pub fn decode<T: DeserializeOwned>(
     if &bytes[..8] != CHECKPOINT_MAGIC {
         return Err(corrupt("wrong magic bytes"));
     }
-    let u32_at = |k: usize| u32::from_le_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);
+    let u32_at =
+        |k: usize| u32::from_le_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);
     let format = u32_at(8);
     if format != CHECKPOINT_FORMAT_VERSION {
         return Err(CheckpointError::Version {

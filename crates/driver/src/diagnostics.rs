@@ -120,12 +120,16 @@ impl Validator {
     }
 
     /// Requires `lo < value < hi` (open interval).
-    pub fn in_open_range(&mut self, path: impl Into<String>, value: f64, lo: f64, hi: f64, unit: &str) {
+    pub fn in_open_range(
+        &mut self,
+        path: impl Into<String>,
+        value: f64,
+        lo: f64,
+        hi: f64,
+        unit: &str,
+    ) {
         self.check(value > lo && value < hi, path, || {
-            format!(
-                "must be in ({lo}, {hi}){}, got {value}",
-                unit_suffix(unit)
-            )
+            format!("must be in ({lo}, {hi}){}, got {value}", unit_suffix(unit))
         });
     }
 
@@ -186,7 +190,10 @@ fn parse_segments(path: &str) -> Vec<Seg> {
 #[derive(Debug)]
 enum Frame {
     /// `(`…`)` or `{`…`}`: fields/keys; `key` is the segment of the current entry.
-    Fields { key: Option<String>, depth_path: usize },
+    Fields {
+        key: Option<String>,
+        depth_path: usize,
+    },
     /// `[`…`]`: elements; `index` of the current one.
     Seq { index: usize, depth_path: usize },
 }
@@ -290,7 +297,15 @@ pub fn locate_path(source: &str, path: &str) -> Option<(usize, usize)> {
                         i += 1;
                     }
                     let name: String = chars[j..i].iter().collect();
-                    key_candidate(&chars, &mut i, &name, start, &mut cur, &mut frames, &mut |c, a| record(c, a, &mut best));
+                    key_candidate(
+                        &chars,
+                        &mut i,
+                        &name,
+                        start,
+                        &mut cur,
+                        &mut frames,
+                        &mut |c, a| record(c, a, &mut best),
+                    );
                     continue;
                 }
                 j += 1;
@@ -359,7 +374,15 @@ pub fn locate_path(source: &str, path: &str) -> Option<(usize, usize)> {
                     i += 1;
                 }
                 let name: String = chars[start..i].iter().collect();
-                key_candidate(&chars, &mut i, &name, start, &mut cur, &mut frames, &mut |c, a| record(c, a, &mut best));
+                key_candidate(
+                    &chars,
+                    &mut i,
+                    &name,
+                    start,
+                    &mut cur,
+                    &mut frames,
+                    &mut |c, a| record(c, a, &mut best),
+                );
             }
             _ => i += 1,
         }

@@ -17,7 +17,9 @@
 //! - `Some(..)`, newtype structs and newtype enum variants are stepped through transparently.
 //! - Setting an `Option` field to a value that is not `None`/`Some(..)` wraps it in `Some`.
 //! - Setting a string field to text that is not a RON string literal takes the text as the
-//!   string (so the shell's quote removal does not matter: `--set title=run1`).
+//!   string (so the shell's quote removal does not matter: `--set title=run1`); where the
+//!   tree cannot tell that the target is a string (an `Option<String>` that is `None`), text
+//!   that does not fit as RON is retried as a string literal.
 //!
 //! Limits: fields skipped by `skip_serializing_if` when absent are not reachable (set their
 //! parent instead); a path cannot step into a `None`.
@@ -187,21 +189,44 @@ where
         let current: T = ron::from_str(&text).map_err(|e| {
             OverrideError::Serialize(format!("value does not read back from RON: {e}"))
         })?;
-        let mut tree = to_node(&current)?;
-        let mut hits = 0usize;
-        set_path(&mut tree, &o.path, 0, &o.path_text, &mut String::new(), &mut |n| {
-            hits += 1;
-            n.replace_with(&o.value);
-        })?;
-        debug_assert!(hits > 0, "set_path reports paths that reach nothing");
-        text = tree.to_ron();
-        ron::from_str::<T>(&text).map_err(|e| OverrideError::InvalidValue {
-            path: o.path_text.clone(),
-            value: o.value.clone(),
-            message: e.code.to_string(),
-        })?;
+        let tree = to_node(&current)?;
+        text = match apply_one::<T>(&tree, o, &o.value) {
+            Ok(t) => t,
+            // The target may be a string the tree cannot show as one (e.g. an `Option<String>`
+            // that is `None`): retry with the text as a string literal before giving up.
+            Err(e @ OverrideError::InvalidValue { .. }) if !is_ron_string_literal(&o.value) => {
+                let quoted = ron::to_string(&o.value).map_err(|_| e.clone())?;
+                apply_one::<T>(&tree, o, &quoted).map_err(|_| e)?
+            }
+            Err(e) => return Err(e),
+        };
     }
     ron::from_str(&text).map_err(|e| OverrideError::Serialize(e.to_string()))
+}
+
+/// Applies one override to a copy of `tree` with `value` as the new text; returns the RON
+/// text of the result once it deserializes as `T`.
+fn apply_one<T: DeserializeOwned>(
+    tree: &Node,
+    o: &Override,
+    value: &str,
+) -> Result<String, OverrideError> {
+    let mut tree = tree.clone();
+    set_path(
+        &mut tree,
+        &o.path,
+        0,
+        &o.path_text,
+        &mut String::new(),
+        &mut |n| n.replace_with(value),
+    )?;
+    let text = tree.to_ron();
+    ron::from_str::<T>(&text).map_err(|e| OverrideError::InvalidValue {
+        path: o.path_text.clone(),
+        value: o.value.clone(),
+        message: e.code.to_string(),
+    })?;
+    Ok(text)
 }
 
 /// Every valid override path of `value` (leaves and inner nodes), with sequences shown once
@@ -364,7 +389,9 @@ impl Node {
     /// Names reachable by a field step at this node (looking through wrappers).
     fn keys(&self) -> Vec<String> {
         match self {
-            Node::Struct(f) | Node::StructVariant(_, f) => f.iter().map(|(k, _)| k.clone()).collect(),
+            Node::Struct(f) | Node::StructVariant(_, f) => {
+                f.iter().map(|(k, _)| k.clone()).collect()
+            }
             Node::Map(e) => e.iter().filter_map(|(k, _)| map_key_name(k)).collect(),
             Node::Some(n) | Node::Newtype(n) | Node::NewtypeVariant(_, n) => n.keys(),
             Node::Seq(items) => items.first().map(Node::keys).unwrap_or_default(),
@@ -482,7 +509,10 @@ fn set_path(
             }
         }
         (PathStep::Field(name), Node::Map(entries)) => {
-            let valid: Vec<String> = entries.iter().filter_map(|(k, _)| map_key_name(k)).collect();
+            let valid: Vec<String> = entries
+                .iter()
+                .filter_map(|(k, _)| map_key_name(k))
+                .collect();
             match entries
                 .iter_mut()
                 .find(|(key, _)| map_key_name(key).as_deref() == Some(name.as_str()))
@@ -859,7 +889,8 @@ impl ser::SerializeStruct for StructBuilder {
         key: &'static str,
         v: &T,
     ) -> Result<(), TreeError> {
-        self.fields.push((key.to_owned(), v.serialize(TreeSerializer)?));
+        self.fields
+            .push((key.to_owned(), v.serialize(TreeSerializer)?));
         Ok(())
     }
     fn end(self) -> Result<Node, TreeError> {
@@ -903,7 +934,9 @@ mod tests {
         assert_eq!(o.value, "650");
         let o: Override = "points.1.x=2".parse().unwrap();
         assert_eq!(o.path[1], PathStep::Index(1));
-        for bad in ["novalue", "=3", "a..b=1", "a.=1", "a[=1", "a[x]=1", "a b=1", "a=", "[0]=1"] {
+        for bad in [
+            "novalue", "=3", "a..b=1", "a.=1", "a[=1", "a[x]=1", "a b=1", "a=", "[0]=1",
+        ] {
             assert!(bad.parse::<Override>().is_err(), "{bad}");
         }
     }

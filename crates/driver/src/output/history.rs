@@ -191,7 +191,10 @@ impl HistoryWriter {
             let content = line.trim_end_matches(['\n', '\r']);
             if k == 0 {
                 if content != HISTORY_HEADER {
-                    return Err(format(1, format!("header `{content}` is not `{HISTORY_HEADER}`")));
+                    return Err(format(
+                        1,
+                        format!("header `{content}` is not `{HISTORY_HEADER}`"),
+                    ));
                 }
             } else {
                 let row = HistoryRow::parse_csv_line(content).map_err(|r| format(k + 1, r))?;
@@ -241,12 +244,13 @@ impl HistoryWriter {
 
     /// Forces the written lines to stable storage (`fsync`); call at checkpoints.
     pub fn sync(&mut self) -> Result<(), HistoryError> {
-        self.out.flush().and_then(|()| self.out.get_ref().sync_data()).map_err(|source| {
-            HistoryError::Io {
+        self.out
+            .flush()
+            .and_then(|()| self.out.get_ref().sync_data())
+            .map_err(|source| HistoryError::Io {
                 path: self.path.clone(),
                 source,
-            }
-        })
+            })
     }
 }
 

@@ -219,7 +219,11 @@ fn io_err(path: &Path) -> impl FnOnce(io::Error) -> NcError + '_ {
 }
 
 /// Header plus fixed-size variables, encoded by `netcdf3` into memory.
-fn encode_prefix(path: &Path, ds: &DataSet, fixed: &[(String, DataVector)]) -> Result<Vec<u8>, NcError> {
+fn encode_prefix(
+    path: &Path,
+    ds: &DataSet,
+    fixed: &[(String, DataVector)],
+) -> Result<Vec<u8>, NcError> {
     let sink = SharedSink::default();
     {
         let mut w = FileWriter::open_seek_write("memory", Box::new(sink.clone()))
@@ -421,13 +425,22 @@ impl RecordFile {
     }
 }
 
+/// Name, type, dimension names and (text) attributes of a variable.
+type VarSignature = (String, DataType, Vec<String>, Vec<(String, Option<String>)>);
+
 /// Same dimensions (the unlimited one by name only), same variables (names, types, dims, and
 /// text attributes).
 fn check_same_structure(found: &DataSet, expected: &DataSet) -> Result<(), String> {
     let dims = |ds: &DataSet| {
         ds.get_dims()
             .iter()
-            .map(|d| (d.name(), d.is_unlimited(), if d.is_unlimited() { 0 } else { d.size() }))
+            .map(|d| {
+                (
+                    d.name(),
+                    d.is_unlimited(),
+                    if d.is_unlimited() { 0 } else { d.size() },
+                )
+            })
             .collect::<Vec<_>>()
     };
     if dims(found) != dims(expected) {
@@ -452,9 +465,8 @@ fn check_same_structure(found: &DataSet, expected: &DataSet) -> Result<(), Strin
     };
     let (f, e) = (vars(found), vars(expected));
     if f != e {
-        let names = |v: &[(String, DataType, Vec<String>, Vec<(String, Option<String>)>)]| {
-            v.iter().map(|x| x.0.clone()).collect::<Vec<_>>().join(", ")
-        };
+        let names =
+            |v: &[VarSignature]| v.iter().map(|x| x.0.clone()).collect::<Vec<_>>().join(", ");
         return Err(format!(
             "variables [{}] (with their types, dimensions and attributes) differ from the \
              expected [{}]",
@@ -495,7 +507,11 @@ fn fields_data_set(
         ds.add_var_f64(name, &[name])?;
         ds.add_var_attr_string(name, "units", "m")?;
         ds.add_var_attr_string(name, "axis", axis)?;
-        ds.add_var_attr_string(name, "standard_name", format!("projection_{name}_coordinate"))?;
+        ds.add_var_attr_string(
+            name,
+            "standard_name",
+            format!("projection_{name}_coordinate"),
+        )?;
         ds.add_var_attr_string(name, "long_name", long)?;
     }
     ds.add_var_f64(TIME, &[TIME])?;
@@ -646,7 +662,10 @@ pub struct ParticlesWriter {
     capacity: usize,
 }
 
-fn particles_data_set(capacity: usize, meta: &NcMetadata) -> Result<DataSet, netcdf3::InvalidDataSet> {
+fn particles_data_set(
+    capacity: usize,
+    meta: &NcMetadata,
+) -> Result<DataSet, netcdf3::InvalidDataSet> {
     let mut ds = DataSet::new();
     ds.set_unlimited_dim(TIME, 0)?;
     ds.add_fixed_dim(PARTICLE_DIM, capacity)?;
@@ -685,7 +704,8 @@ impl ParticlesWriter {
     /// the records selected by `keep`.
     pub fn resume(path: &Path, capacity: usize, keep: Resume) -> Result<Self, NcError> {
         let capacity = capacity.max(1);
-        let ds = particles_data_set(capacity, &NcMetadata::default()).map_err(|e| nc_err(path, e))?;
+        let ds =
+            particles_data_set(capacity, &NcMetadata::default()).map_err(|e| nc_err(path, e))?;
         let file = RecordFile::resume(path, &ds, keep)?;
         Ok(Self { file, capacity })
     }
@@ -729,13 +749,17 @@ pub fn read_particle_record(
     record: usize,
 ) -> Result<ParticleSnapshot<'static>, NcError> {
     let mut r = FileReader::open(path).map_err(|e| nc_err(path, e))?;
-    let time = r.read_record_f64(TIME, record).map_err(|e| nc_err(path, e))?;
+    let time = r
+        .read_record_f64(TIME, record)
+        .map_err(|e| nc_err(path, e))?;
     let count = r
         .read_record_i32(PARTICLE_COUNT, record)
         .map_err(|e| nc_err(path, e))?;
     let n = usize::try_from(count.first().copied().unwrap_or(0)).unwrap_or(0);
     let mut get = |name: &str| -> Result<Vec<f64>, NcError> {
-        let mut v = r.read_record_f64(name, record).map_err(|e| nc_err(path, e))?;
+        let mut v = r
+            .read_record_f64(name, record)
+            .map_err(|e| nc_err(path, e))?;
         v.truncate(n);
         Ok(v)
     };

@@ -170,10 +170,12 @@ fn tick_label(v: f64) -> String {
 }
 
 fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
-    values.filter(|v| v.is_finite()).fold(None, |acc, v| match acc {
-        None => Some((v, v)),
-        Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
-    })
+    values
+        .filter(|v| v.is_finite())
+        .fold(None, |acc, v| match acc {
+            None => Some((v, v)),
+            Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
+        })
 }
 
 /// Widens a degenerate range so that axes and colour bars can be drawn.
@@ -242,15 +244,19 @@ fn draw_colour_bar(
     (lo, hi): (f64, f64),
     label: &str,
 ) -> Result<(), String> {
-    let area = bar.margin(top, bottom, 14, 0);
+    // 24 px left gap, a 28 px bar, tick labels and the rotated description to its right.
+    let (w, _) = bar.dim_in_pixel();
+    let area = bar.margin(top, bottom, 24, 18);
+    let label_area = w.saturating_sub(24 + 18 + 28);
     let mut chart = ChartBuilder::on(&area)
-        .set_label_area_size(LabelAreaPosition::Right, 120)
+        .set_label_area_size(LabelAreaPosition::Right, label_area)
         .build_cartesian_2d(0.0..1.0, lo..hi)
         .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
         .disable_mesh()
         .disable_x_axis()
+        .set_tick_mark_size(LabelAreaPosition::Right, 6)
         .y_labels(6)
         .y_label_formatter(&|v| tick_label(*v))
         .y_desc(label)
@@ -264,12 +270,12 @@ fn draw_colour_bar(
             let a = lo + (hi - lo) * k as f64 / n as f64;
             let b = lo + (hi - lo) * (k + 1) as f64 / n as f64;
             let c = colormap.rgb((k as f64 + 0.5) / n as f64);
-            Rectangle::new([(0.0, a), (0.35, b)], c.filled())
+            Rectangle::new([(0.0, a), (1.0, b)], c.filled())
         }))
         .map_err(|e| e.to_string())?;
     chart
         .draw_series(std::iter::once(Rectangle::new(
-            [(0.0, lo), (0.35, hi)],
+            [(0.0, lo), (1.0, hi)],
             BLACK.stroke_width(1),
         )))
         .map_err(|e| e.to_string())?;
@@ -366,7 +372,14 @@ fn draw_field_inner(
         .draw()
         .map_err(|e| e.to_string())?;
     let label = colour_label(&style.title, &style.units);
-    draw_colour_bar(&l.bar, l.bar_top, l.bar_bottom, style.colormap, (lo, hi), &label)?;
+    draw_colour_bar(
+        &l.bar,
+        l.bar_top,
+        l.bar_bottom,
+        style.colormap,
+        (lo, hi),
+        &label,
+    )?;
     root.present().map_err(|e| e.to_string())?;
     Ok(())
 }
@@ -571,20 +584,26 @@ pub fn draw_history(
     })
 }
 
-fn draw_history_inner(path: &Path, rows: &[HistoryRow], style: &HistoryPicture) -> Result<(), String> {
+fn draw_history_inner(
+    path: &Path,
+    rows: &[HistoryRow],
+    style: &HistoryPicture,
+) -> Result<(), String> {
     ensure_font();
     let t: Vec<f64> = rows.iter().map(|r| r.time_s * 1e3).collect();
     let (t0, t1) = widen(
-        finite_range(t.iter().copied()).map_or(0.0, |r| r.0).min(0.0),
+        finite_range(t.iter().copied())
+            .map_or(0.0, |r| r.0)
+            .min(0.0),
         finite_range(t.iter().copied()).map_or(1.0, |r| r.1),
     );
-    let (tlo, thi) = finite_range(rows.iter().flat_map(|r| [r.max_tg_k, r.max_ts_k]))
-        .unwrap_or((0.0, 1.0));
+    let (tlo, thi) =
+        finite_range(rows.iter().flat_map(|r| [r.max_tg_k, r.max_ts_k])).unwrap_or((0.0, 1.0));
     let pad = 0.05 * (thi - tlo);
     let (tlo, thi) = widen(tlo - pad, thi + pad);
     let m_scale = 1e3; // kg/m → g/m
-    let (_, mhi) = finite_range(rows.iter().map(|r| r.solid_mass_kg_per_m * m_scale))
-        .unwrap_or((0.0, 1.0));
+    let (_, mhi) =
+        finite_range(rows.iter().map(|r| r.solid_mass_kg_per_m * m_scale)).unwrap_or((0.0, 1.0));
     let (mlo, mhi) = widen(0.0, mhi * 1.05);
 
     let root = BitMapBackend::new(path, style.size).into_drawing_area();
@@ -623,12 +642,18 @@ fn draw_history_inner(path: &Path, rows: &[HistoryRow], style: &HistoryPicture) 
             .collect::<Vec<_>>()
     };
     chart
-        .draw_series(std::iter::once(PathElement::new(series(|r| r.max_tg_k, 1.0), gas.stroke_width(2))))
+        .draw_series(std::iter::once(PathElement::new(
+            series(|r| r.max_tg_k, 1.0),
+            gas.stroke_width(2),
+        )))
         .map_err(|e| e.to_string())?
         .label("max gas temperature")
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], gas.stroke_width(2)));
     chart
-        .draw_series(std::iter::once(PathElement::new(series(|r| r.max_ts_k, 1.0), solid.stroke_width(2))))
+        .draw_series(std::iter::once(PathElement::new(
+            series(|r| r.max_ts_k, 1.0),
+            solid.stroke_width(2),
+        )))
         .map_err(|e| e.to_string())?
         .label("max solid temperature")
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], solid.stroke_width(2)));
