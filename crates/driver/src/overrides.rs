@@ -1,7 +1,7 @@
 //! `--set path.to.field=value`: generic overrides of any serde value (the case struct).
 //!
 //! # How it works
-//! The value is serialized into a small tree ([`Node`]) that keeps what `ron::Value` loses:
+//! The value is serialized into a small tree (`Node`) that keeps what `ron::Value` loses:
 //! struct field names, enum variant names and whether a leaf was a string or an `Option`.
 //! The path is walked through the tree, the target is replaced by the override's text
 //! verbatim, the tree is printed as RON text and parsed back into `T` with `ron::from_str`,

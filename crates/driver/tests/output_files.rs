@@ -16,7 +16,12 @@ fn row(k: usize) -> HistoryRow {
     HistoryRow {
         time_s: k as f64 * 1e-6 / 3.0,
         dt_s: 1e-6 / 3.0,
-        dt_limiter: if k.is_multiple_of(2) { "cfl_solid" } else { "burn" }.to_owned(),
+        dt_limiter: if k.is_multiple_of(2) {
+            "cfl_solid"
+        } else {
+            "burn"
+        }
+        .to_owned(),
         max_tg_k: 300.0 + k as f64 * 0.1,
         max_ts_k: 300.0 + k as f64 * 0.05,
         solid_mass_kg_per_m: 1.2 - k as f64 * 1e-9,

@@ -211,6 +211,16 @@ fn resume_cuts_a_torn_partial_record() {
     write_records(&mut w, 2..3);
     drop(w);
     assert_fields_file(&path, 3);
+
+    // A file shorter than its own record count (damaged, not a kill) is refused, not padded.
+    let bytes = std::fs::read(&path).unwrap();
+    std::fs::write(&path, &bytes[..bytes.len() - 8]).unwrap();
+    let e = FieldsWriter::resume(&path, &GRID, &CELL_VARIABLES, Resume::KeepAll).unwrap_err();
+    assert!(e.to_string().contains("too short"), "{e}");
+    assert_eq!(
+        std::fs::metadata(&path).unwrap().len() as usize,
+        bytes.len() - 8
+    );
 }
 
 #[test]

@@ -335,6 +335,13 @@ impl RecordFile {
         };
         let record_size = ds.record_size().unwrap_or(0) as u64;
         let record_start = prefix.len() as u64;
+        let file_len = file.metadata().map_err(io_err(path))?.len();
+        if file_len < record_start + num_records as u64 * record_size {
+            return Err(incompatible(format!(
+                "the header counts {num_records} records but the file is too short for them \
+                 (truncated or damaged)"
+            )));
+        }
         file.set_len(record_start + keep_n as u64 * record_size)
             .map_err(io_err(path))?;
         let mut rf = Self {
