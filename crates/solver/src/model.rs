@@ -174,6 +174,9 @@ struct Work {
     tg1: Vec<f64>,
     ms1: Vec<f64>,
     ts1: Vec<f64>,
+    ts_new: Vec<f64>,
+    kx: Vec<f64>,
+    share_s: Vec<f64>,
     burnt: Vec<f64>,
     carried: Vec<f64>,
     rate: Vec<f64>,
@@ -252,6 +255,9 @@ impl Work {
             tg1: c(),
             ms1: c(),
             ts1: c(),
+            ts_new: c(),
+            kx: c(),
+            share_s: c(),
             burnt: c(),
             carried: c(),
             rate: c(),
@@ -709,6 +715,7 @@ impl Model {
                 w.ts1[c] = ts;
                 w.tg1[c] = tg;
                 w.burnt[c] = 0.0;
+                w.kx[c] = 0.0;
                 w.carried[c] = 0.0;
                 w.rate[c] = 0.0;
                 w.qs[c] = 0.0;
@@ -752,6 +759,20 @@ impl Model {
             w.tg1[c] = out.gas_temperature;
             w.burnt[c] = out.burnt_mass;
             w.carried[c] = out.enthalpy_carried;
+            // Exchange conductance Ke θs θg V at the end state (W/(m K)), for sharing
+            // the pressure work of this step between the phases.
+            w.kx[c] = if out.theta_s > 0.0 && out.theta_g > 0.0 && out.solid_mass > 0.0 {
+                let end = LocalState {
+                    pressure: p,
+                    solid_temperature: out.solid_temperature,
+                    gas_temperature: out.gas_temperature,
+                    theta_s: out.theta_s,
+                    theta_g: out.theta_g,
+                };
+                laws.heat_exchange_coefficient(&end) * out.theta_s * out.theta_g * v
+            } else {
+                0.0
+            };
             w.rate[c] = out.reaction_rate;
             let rel = |t1: f64, t0: f64| (t1 - t0).abs() / (scale * t0.min(t1) * t0.min(t1));
             if ms > 0.0 {
@@ -789,6 +810,17 @@ impl Model {
             w.rho_g[c] = m.gas_density(p, w.tg1[c]);
             w.rho_s[c] = m.solid_density(p, w.ts1[c]);
             w.theta_g0[c] = (w.mg1[c] / (w.rho_g[c] * v)).clamp(0.0, 1.0);
+            // The pressure work of the step heats the gas; the stiff exchange passes
+            // the fraction share_s = f Cs/(Cs + Cg), f = 1 − e^{−k Δt (1/Cs + 1/Cg)},
+            // to the solid (exact for frozen k: no overshoot, energy conserved).
+            let cs = w.ms1[c] * m.cp_solid;
+            let cg = w.mg1[c] * m.cp_gas;
+            w.share_s[c] = if cs > 0.0 && cg > 0.0 && w.kx[c] > 0.0 {
+                let f = -(-w.kx[c] * dt * (1.0 / cs + 1.0 / cg)).exp_m1();
+                f * cs / (cs + cg)
+            } else {
+                0.0
+            };
         }
         // Viscous force of the gas, θg μ ∇²u (per cell, N/m), into momx/momy.
         w.momx.fill(0.0);
@@ -1250,7 +1282,15 @@ impl Model {
                 w.pny[c] = py;
                 w.work[c] = work;
                 w.diss[c] = diss;
-                let h = w.mg1[c] * m.gas_enthalpy(w.tg1[c]) - dt * net_h + work + diss;
+                let heat = work + diss;
+                let share = w.share_s[c];
+                let h = w.mg1[c] * m.gas_enthalpy(w.tg1[c]) - dt * net_h + heat * (1.0 - share);
+                let ts_new = if share > 0.0 {
+                    w.ts1[c] + heat * share / (w.ms1[c] * m.cp_solid)
+                } else {
+                    w.ts1[c]
+                };
+                w.ts_new[c] = ts_new;
                 w.mg_new[c] = mg;
                 w.ms_new[c] = ms;
                 w.hg_new[c] = h;
@@ -1258,17 +1298,25 @@ impl Model {
                     let tg = m.gas_temperature(h / mg);
                     w.tg_new[c] = tg;
                     let rg = m.gas_density(p, tg);
-                    // Adiabatic compressibility: dT/dp = θg V/(Mg Cpg) from the work term.
+                    // Compressibility with the heat of compression: dTg/dp = θg V (1 −
+                    // share_s)/(Mg Cpg) (adiabatic when the exchange is slow).
                     let drdp = m.gas_density_dp(tg)
-                        + m.gas_density_dt(p, tg) * w.theta_g0[c] * v / (mg * m.cp_gas);
+                        + m.gas_density_dt(p, tg) * w.theta_g0[c] * v * (1.0 - share)
+                            / (mg * m.cp_gas);
                     (mg / rg, mg * drdp / (rg * rg))
                 } else {
                     w.tg_new[c] = w.tg1[c];
                     (mg.max(0.0) / m.gas_density(p, w.tg1[c]), 0.0)
                 };
                 let (vol_s, dvs) = if ms > floor {
-                    let rs = m.solid_density(p, w.ts1[c]);
-                    (ms / rs, ms * m.solid_density_dp(w.ts1[c]) / (rs * rs))
+                    let rs = m.solid_density(p, ts_new);
+                    let dtdp = if share > 0.0 {
+                        w.theta_g0[c] * v * share / (w.ms1[c] * m.cp_solid)
+                    } else {
+                        0.0
+                    };
+                    let drdp = m.solid_density_dp(ts_new) + m.solid_density_dt(p, ts_new) * dtdp;
+                    (ms / rs, ms * drdp / (rs * rs))
                 } else {
                     (0.0, 0.0)
                 };
@@ -1421,7 +1469,7 @@ impl Model {
             } else {
                 self.gas.velocity_x[c] = w.uhsx[c] - w.beta_s[c] * w.gpx[c];
                 self.gas.velocity_y[c] = w.uhsy[c] - w.beta_s[c] * w.gpy[c];
-                self.gas.temperature[c] = w.ts1[c];
+                self.gas.temperature[c] = w.ts_new[c];
             }
             self.gas.pressure[c] = p;
             // Solid cell velocity after drag and pressure (for the nodes).
@@ -1456,7 +1504,7 @@ impl Model {
             &w.ms,
             &w.burnt,
             &w.ts,
-            &w.ts1,
+            &w.ts_new,
             &w.usx,
             &w.usy,
             &self.gas.pressure,

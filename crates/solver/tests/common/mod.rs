@@ -53,6 +53,29 @@ pub fn mixture_model(
     Model::new(grid, b, m, params, gas, particles).expect("valid set-up")
 }
 
+/// Particles filling the fraction `theta_s` of every cell (`per_dir²` per cell) at
+/// the solid density of `p`, `t`, moving at `us`.
+pub fn seed_particles(
+    grid: &Grid,
+    m: &Material,
+    theta_s: f64,
+    p: f64,
+    t: f64,
+    us: [f64; 2],
+    per_dir: usize,
+) -> Particles {
+    let rho_s = m.solid_density(p, t);
+    Particles::seed(grid, per_dir, |_| {
+        Some(CellSeed {
+            density: rho_s,
+            solid_fraction: theta_s,
+            temperature: t,
+            velocity: us,
+        })
+    })
+    .expect("seed")
+}
+
 /// Largest relative deviation of `v` from `want`.
 pub fn max_rel_dev(v: &[f64], want: f64) -> f64 {
     v.iter()
