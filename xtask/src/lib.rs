@@ -3,3 +3,5 @@
 
 pub mod bisect;
 pub mod cache;
+pub mod report;
+pub mod sweep;
