@@ -540,6 +540,12 @@ impl Model {
         self.budgets
     }
 
+    /// Gas mass fluxes of the last step through the x-faces and the y-faces (kg/s per
+    /// m of depth, positive along +x / +y; grid face indexing).
+    pub fn gas_mass_flux(&self) -> (&[f64], &[f64]) {
+        (&self.w.fxg, &self.w.fyg)
+    }
+
     /// Sets the volumetric heat sources per cell (decision A8): `q_s` on the solid and
     /// `q_g` on the gas, W per m³ of cell volume, applied in the enthalpy equations
     /// until changed. A source on a phase absent from a cell heats the other phase.
@@ -1554,10 +1560,14 @@ impl Model {
         if umax > 0.0 {
             consider(p.cfl_advective * h / umax, DtLimit::AdvectiveCfl);
         }
-        if let Some(cl) = self
-            .solid
-            .max_wave_speed(&self.material, &self.view.density_solid)
-        {
+        // A fixed bed does not move: no elastic limit.
+        let elastic = if p.solid_fixed {
+            None
+        } else {
+            self.solid
+                .max_wave_speed(&self.material, &self.view.density_solid)
+        };
+        if let Some(cl) = elastic {
             consider(p.cfl_elastic * h / (cl + umax), DtLimit::ElasticCfl);
         }
         if p.gas_viscosity && rho_min.is_finite() {

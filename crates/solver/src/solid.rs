@@ -56,15 +56,13 @@ impl SolidPhase {
         material: &Material,
         particles: Particles,
     ) -> Result<Self, SetupError> {
-        particles
-            .validate()
-            .map_err(|e| SetupError::InvalidParticles(e.to_string()))?;
         if let Some(k) =
-            (0..particles.len()).find(|&k| !grid.contains([particles.x[k], particles.y[k]]))
+            (0..particles.len()).find(|&k| !grid.contains([particles.x()[k], particles.y()[k]]))
         {
             return Err(SetupError::InvalidParticles(format!(
                 "particle {k} at ({}, {}) lies outside the grid",
-                particles.x[k], particles.y[k]
+                particles.x()[k],
+                particles.y()[k]
             )));
         }
         let pic = Transfer::new(
@@ -337,7 +335,7 @@ impl SolidPhase {
     }
 
     pub(crate) fn total_mass(&self) -> f64 {
-        self.particles.mass.iter().sum()
+        self.particles.mass().iter().sum()
     }
 
     /// `Σ m_p hs(T_p)`, J/m.
