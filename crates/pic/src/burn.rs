@@ -62,8 +62,12 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
         let (g, scatter) = self.cell_scatter();
         let g = *g;
         {
-            let p: &Particles = particles;
-            scatter.prepare(n.div_ceil(CHUNK), |c| cell_bounds(&g, p, chunk_range(c, n)));
+            let p = particles.columns();
+            let p = &p;
+            scatter.prepare(n.div_ceil(CHUNK), |c| {
+                let (lo, hi) = cell_bounds(&g, p, chunk_range(c, n));
+                (lo, hi, 0)
+            });
         }
         let deleted: usize = scatter
             .windows()
@@ -129,7 +133,10 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
                 }
             });
         if deleted > 0 {
-            particles.retain(|p, k| p.mass[k] > 0.0, |_, _| {});
+            let keep = self.keep_buffer();
+            keep.clear();
+            keep.extend(particles.mass().iter().map(|&m| m > 0.0));
+            particles.retain_mask(keep);
         }
         BurnInfo { deleted }
     }

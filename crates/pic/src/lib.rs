@@ -77,7 +77,7 @@ mod scatter;
 
 pub use burn::{BurnInfo, BurnRate};
 pub use params::{PicError, SolidParams, TransferParams};
-pub use particles::{CellSeed, Particles, Totals};
+pub use particles::{CellSeed, Columns, ColumnsMut, Particles, Totals, COLUMN_NAMES, N_COLUMNS};
 pub use scatter::CHUNK;
 pub use shape::{Bilinear, ShapeFunction, Stencil};
 pub use transfer::{CellFields, CellSums, G2pInfo, NodeFields, NodeUpdate, Transfer};

@@ -90,7 +90,8 @@ impl SolidParams {
             self.shear_modulus > 0.0,
             "must be finite and > 0 Pa",
         )?;
-        if !(self.yield_stress > 0.0) {
+        // NaN fails too; +inf (no cap) passes.
+        if self.yield_stress.is_nan() || self.yield_stress <= 0.0 {
             return Err(PicError::BadParameter {
                 field: "yield_stress",
                 problem: "must be > 0 Pa (inf for no cap)",

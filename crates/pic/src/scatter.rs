@@ -33,25 +33,34 @@ pub(crate) struct Scatter<const W: usize> {
 }
 
 impl<const W: usize> Scatter<W> {
-    /// Sets up `n_chunks` windows; `bounds(c)` gives chunk `c`'s entity range `lo..hi`.
-    /// Grows the pool only if the largest window exceeds every earlier one.
-    pub fn prepare(&mut self, n_chunks: usize, bounds: impl Fn(usize) -> (usize, usize) + Sync) {
+    /// Sets up `n_chunks` windows; `bounds(c)` gives chunk `c`'s entity range `lo..hi`
+    /// and a count to tally; returns the sum of the counts (integer: exact in any
+    /// order). Grows the pool only if the largest window exceeds every earlier one.
+    pub fn prepare(
+        &mut self,
+        n_chunks: usize,
+        bounds: impl Fn(usize) -> (usize, usize, usize) + Sync,
+    ) -> usize {
         self.lo.resize(n_chunks, 0);
         self.span.resize(n_chunks, 0);
-        self.lo
+        let tally = self
+            .lo
             .par_iter_mut()
             .zip(self.span.par_iter_mut())
             .enumerate()
-            .for_each(|(c, (lo, span))| {
-                let (a, b) = bounds(c);
+            .map(|(c, (lo, span))| {
+                let (a, b, count) = bounds(c);
                 *lo = a;
                 *span = b.saturating_sub(a);
-            });
+                count
+            })
+            .sum();
         self.window = self.span.iter().copied().max().unwrap_or(0).max(1);
         let need = n_chunks * self.window;
         if self.pool.len() < need {
             self.pool.resize(need, [0.0; W]);
         }
+        tally
     }
 
     /// The zeroed window of every chunk, with the entity index of its first slot.
@@ -101,7 +110,7 @@ mod tests {
         let mut s = Scatter::<1>::default();
         // Three chunks over 10 entities, overlapping.
         let ranges = [(0usize, 4usize), (3, 8), (7, 10)];
-        s.prepare(3, |c| ranges[c]);
+        s.prepare(3, |c| (ranges[c].0, ranges[c].1, 0));
         s.windows().enumerate().for_each(|(c, (lo, win))| {
             assert_eq!(lo, ranges[c].0);
             for (k, v) in win.iter_mut().enumerate() {

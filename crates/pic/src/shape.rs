@@ -75,9 +75,10 @@ pub struct Bilinear;
 impl ShapeFunction<2> for Bilinear {
     #[inline(always)]
     fn weights_1d(&self, s: f64, n_cells: usize) -> (usize, [f64; 2], [f64; 2]) {
-        // `as usize` saturates negatives to 0; the min puts the upper boundary in the
-        // last cell (as Grid::locate does).
-        let i = (s as usize).min(n_cells - 1);
+        // Truncation is the floor for s ≥ 0; the clamp puts the upper boundary in the
+        // last cell (as Grid::locate does). (f64 → i64 is one instruction on x86-64;
+        // f64 → usize is not.)
+        let i = (s as i64).clamp(0, n_cells as i64 - 1) as usize;
         let xi = s - i as f64;
         (i, [1.0 - xi, xi], [-1.0, 1.0])
     }
@@ -118,8 +119,8 @@ impl Geometry {
     /// The cell holding `(x, y)` (clamped into the grid), row-major index.
     #[inline(always)]
     pub fn cell_of(&self, x: f64, y: f64) -> usize {
-        let i = (((x - self.x0) * self.inv_dx) as usize).min(self.nx - 1);
-        let j = (((y - self.y0) * self.inv_dy) as usize).min(self.ny - 1);
+        let i = (((x - self.x0) * self.inv_dx) as i64).clamp(0, self.nx as i64 - 1) as usize;
+        let j = (((y - self.y0) * self.inv_dy) as i64).clamp(0, self.ny as i64 - 1) as usize;
         i + self.nx * j
     }
 
@@ -132,7 +133,7 @@ impl Geometry {
 
 /// The stencil of `(x, y)` with precomputed geometry.
 #[inline(always)]
-pub(crate) fn stencil<S: ShapeFunction<K> + ?Sized, const K: usize>(
+pub(crate) fn stencil<S: ShapeFunction<K>, const K: usize>(
     shape: &S,
     g: &Geometry,
     x: f64,

@@ -5,7 +5,7 @@ use ignis_grid::{Boundaries, BoundaryCondition, Cell, Field, Grid, Node, Side};
 use rayon::prelude::*;
 
 use crate::params::{PicError, SolidParams, TransferParams};
-use crate::particles::Particles;
+use crate::particles::{Columns, ColumnsMut, Particles};
 use crate::scatter::{chunk_range, Scatter, BLOCK, CHUNK};
 use crate::shape::{stencil, stencil_base, Bilinear, Geometry, ShapeFunction};
 use crate::stress;
@@ -179,6 +179,12 @@ pub struct Transfer<S: ShapeFunction<K> = Bilinear, const K: usize = 2> {
     open: [bool; 4],
     nodes: Scatter<8>,
     cells: Scatter<5>,
+    /// Interleaved nodal values gathered by grid_to_particles.
+    gather: Vec<[f64; 8]>,
+    /// Set by particles_to_grid when the particles are out of order.
+    sort_pending: bool,
+    /// Keep flags for removing particles.
+    keep: Vec<bool>,
     keys: Vec<u32>,
     offsets: Vec<usize>,
     perm: Vec<u32>,
@@ -225,6 +231,9 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
             open,
             nodes: Scatter::default(),
             cells: Scatter::default(),
+            gather: vec![[0.0; 8]; grid.n_nodes()],
+            sort_pending: false,
+            keep: Vec::new(),
             keys: Vec::new(),
             offsets: Vec::new(),
             perm: Vec::new(),
@@ -272,25 +281,33 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
         let n_chunks = n.div_ceil(CHUNK);
         let (g, shape) = (self.geo, self.shape);
         let extent = (K - 1) * (g.row + 1) + 1;
-        let (x, y) = (&particles.x, &particles.y);
-        self.nodes.prepare(n_chunks, |c| {
+        let pc = particles.columns();
+        let (x, y) = (pc.x, pc.y);
+        // Window bounds, and the number of particles out of cell order (for the sort
+        // decision of the next grid_to_particles).
+        let disorder = self.nodes.prepare(n_chunks, |c| {
             let mut lo = usize::MAX;
             let mut hi = 0;
+            let mut prev = 0;
+            let mut disorder = 0;
             for p in chunk_range(c, n) {
                 let b = stencil_base(&shape, &g, x[p], y[p]);
                 lo = lo.min(b);
                 hi = hi.max(b);
+                disorder += (b < prev) as usize;
+                prev = b;
             }
-            (lo, hi + extent)
+            (lo, hi + extent, disorder)
         });
+        self.sort_pending = disorder as f64 > self.params.sort_threshold * n as f64;
         let solid = self.solid;
         let visc = solid.bulk_viscosity != 0.0 || solid.shear_viscosity != 0.0;
         self.nodes.windows().enumerate().for_each(|(c, (lo, win))| {
             let r = chunk_range(c, n);
             if visc {
-                p2g_chunk::<S, K, true>(&shape, &g, &solid, particles, r, lo, win);
+                p2g_chunk::<S, K, true>(&shape, &g, &solid, &pc, r, lo, win);
             } else {
-                p2g_chunk::<S, K, false>(&shape, &g, &solid, particles, r, lo, win);
+                p2g_chunk::<S, K, false>(&shape, &g, &solid, &pc, r, lo, win);
             }
         });
         let scatter = &self.nodes;
@@ -318,8 +335,8 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
                     px[k] = a[1];
                     py[k] = a[2];
                     v[k] = a[4];
-                    fx[k] = a[5];
-                    fy[k] = a[6];
+                    fx[k] = a[6];
+                    fy[k] = a[7];
                     if a[0] > 0.0 {
                         let inv = 1.0 / a[0];
                         ux[k] = a[1] * inv;
@@ -404,9 +421,12 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
         );
         let n = particles.len();
         let g = self.geo;
-        let p = particles;
-        self.cells
-            .prepare(n.div_ceil(CHUNK), |c| cell_bounds(&g, p, chunk_range(c, n)));
+        let p = particles.columns();
+        let p = &p;
+        self.cells.prepare(n.div_ceil(CHUNK), |c| {
+            let (lo, hi) = cell_bounds(&g, p, chunk_range(c, n));
+            (lo, hi, 0)
+        });
         self.cells.windows().enumerate().for_each(|(c, (lo, win))| {
             for k in chunk_range(c, n) {
                 let e = &mut win[g.cell_of(p.x[k], p.y[k]) - lo];
@@ -454,8 +474,10 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
     ///    stops the solid); a particle beyond an open (pressure) side is removed and its
     ///    mass, momentum, m·T and kinetic energy are added to `outflow` in the boundary
     ///    cell it left through;
-    /// 7. if more than `sort_threshold` of the particles are out of cell order, they are
-    ///    re-sorted by cell (stable), see [`Transfer::sort_particles`].
+    /// 7. if more than `sort_threshold` of the particles were out of cell order at the
+    ///    last [`Transfer::particles_to_grid`], they are re-sorted by cell (stable), see
+    ///    [`Transfer::sort_particles`]. (The decision depends only on the particle state,
+    ///    so a run restarted from a checkpoint sorts at the same steps.)
     ///
     /// `nodes` must be the output of [`Transfer::particles_to_grid`] for these particles.
     ///
@@ -484,6 +506,33 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
         if let Some(t) = update.temperature {
             assert_eq!(t.len(), nn, "temperature must be a node field");
         }
+        // Interleave what a particle gathers from a node, so that a stencil row is one
+        // contiguous load: [u*x, u*y, u*x − ux, u*y − uy, T*, T* − T, 0, 0].
+        let (ovx, ovy, ot) = (&nodes.velocity_x, &nodes.velocity_y, &nodes.temperature);
+        let (nvx, nvy, nt) = (update.velocity_x, update.velocity_y, update.temperature);
+        self.gather.resize(nn, [0.0; 8]);
+        self.gather
+            .par_chunks_mut(BLOCK)
+            .enumerate()
+            .for_each(|(b, blk)| {
+                for (k, e) in blk.iter_mut().enumerate() {
+                    let n = b * BLOCK + k;
+                    let (t, dtemp) = match nt {
+                        Some(t) => (t[n], t[n] - ot[n]),
+                        None => (0.0, 0.0),
+                    };
+                    *e = [
+                        nvx[n],
+                        nvy[n],
+                        nvx[n] - ovx[n],
+                        nvy[n] - ovy[n],
+                        t,
+                        dtemp,
+                        0.0,
+                        0.0,
+                    ];
+                }
+            });
         let ctx = G2p {
             g: self.geo,
             shape: self.shape,
@@ -491,15 +540,10 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
             alpha: self.params.pic_blend,
             dt,
             open: self.open,
-            old_vx: &nodes.velocity_x,
-            old_vy: &nodes.velocity_y,
-            new_vx: update.velocity_x,
-            new_vy: update.velocity_y,
-            old_t: &nodes.temperature,
-            new_t: update.temperature.unwrap_or(&[]),
+            nodes: &self.gather,
         };
         let temp = update.temperature.is_some();
-        let (escaped, disorder) = particles
+        let escaped = particles
             .par_chunks_mut(CHUNK)
             .map(|ch| {
                 if temp {
@@ -508,21 +552,25 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
                     ctx.chunk::<false, K>(ch)
                 }
             })
-            .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+            .sum::<usize>();
         let mut info = G2pInfo::default();
         if escaped > 0 {
             let g = self.geo;
-            let before = particles.len();
-            particles.retain(
-                |p, k| g.contains(p.x[k], p.y[k]),
-                |p, k| {
+            let p = particles.columns();
+            self.keep.clear();
+            for k in 0..particles.len() {
+                let inside = g.contains(p.x[k], p.y[k]);
+                if !inside {
                     let c = g.cell_of(p.x[k], p.y[k]);
                     outflow.add(c, p.mass[k], [p.vx[k], p.vy[k]], p.temperature[k]);
-                },
-            );
+                }
+                self.keep.push(inside);
+            }
+            let before = particles.len();
+            particles.retain_mask(&self.keep);
             info.removed = before - particles.len();
         }
-        if disorder as f64 > self.params.sort_threshold * particles.len() as f64 {
+        if std::mem::take(&mut self.sort_pending) {
             self.sort_particles(particles);
             info.sorted = true;
         }
@@ -537,7 +585,7 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
         let g = self.geo;
         self.keys.resize(n, 0);
         {
-            let (x, y) = (&particles.x, &particles.y);
+            let (x, y) = (particles.x(), particles.y());
             self.keys
                 .par_iter_mut()
                 .enumerate()
@@ -563,15 +611,21 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
             *slot += 1;
         }
         let (perm, scratch) = (&self.perm, &mut self.scratch);
-        particles.for_each_array_mut(|a| {
-            scratch.resize(n, 0.0);
+        scratch.resize(n, 0.0);
+        for c in 0..crate::particles::N_COLUMNS {
+            let a = particles.column_mut(c);
             scratch
                 .par_iter_mut()
                 .zip(perm.par_iter())
                 .with_min_len(CHUNK)
                 .for_each(|(s, &q)| *s = a[q as usize]);
-            std::mem::swap(a, scratch);
-        });
+            a.copy_from_slice(scratch);
+        }
+    }
+
+    /// The keep-flag buffer, for the burn module.
+    pub(crate) fn keep_buffer(&mut self) -> &mut Vec<bool> {
+        &mut self.keep
     }
 
     /// The geometry and cell scatter, for the burn module.
@@ -583,7 +637,7 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
 /// The entity range `lo..hi` of the cells holding particles `r`.
 pub(crate) fn cell_bounds(
     g: &Geometry,
-    p: &Particles,
+    p: &Columns<'_>,
     r: std::ops::Range<usize>,
 ) -> (usize, usize) {
     let mut lo = usize::MAX;
@@ -597,13 +651,13 @@ pub(crate) fn cell_bounds(
 }
 
 /// P2G of one chunk into its window (`lo` = node index of the window's first slot).
-/// Slot layout: m, m·ux, m·uy, m·T, V, fx, fy, (unused).
+/// Slot layout: m, m·ux, m·uy, m·T, V, (unused), fx, fy.
 #[inline(always)]
 fn p2g_chunk<S: ShapeFunction<K>, const K: usize, const VISC: bool>(
     shape: &S,
     g: &Geometry,
     solid: &SolidParams,
-    p: &Particles,
+    p: &Columns<'_>,
     r: std::ops::Range<usize>,
     lo: usize,
     win: &mut [[f64; 8]],
@@ -636,7 +690,11 @@ fn p2g_chunk<S: ShapeFunction<K>, const K: usize, const VISC: bool>(
             );
             s = [s[0] + e[0], s[1] + e[1], s[2] + e[2]];
         }
-        let (sxx, sxy, syy) = (-v * s[0], -v * s[1], -v * s[2]);
+        // Lane layout chosen so that the compiler can pair lanes into SIMD operations:
+        // weights multiply lanes 0..6, the stress rows (x-row, y-row) lanes 6..8.
+        let q = [m, mux, muy, mt, v, 0.0];
+        let sx = [-v * s[0], -v * s[1]];
+        let sy = [-v * s[1], -v * s[2]];
         let base = st.base[0] + row * st.base[1] - lo;
         for b in 0..K {
             let slots = &mut win[base + b * row..][..K];
@@ -646,13 +704,12 @@ fn p2g_chunk<S: ShapeFunction<K>, const K: usize, const VISC: bool>(
                 let dx = st.gx[a] * wyb;
                 let dy = st.wx[a] * gyb;
                 let e = &mut slots[a];
-                e[0] += m * w;
-                e[1] += mux * w;
-                e[2] += muy * w;
-                e[3] += mt * w;
-                e[4] += v * w;
-                e[5] += sxx * dx + sxy * dy;
-                e[6] += sxy * dx + syy * dy;
+                for i in 0..6 {
+                    e[i] += q[i] * w;
+                }
+                for i in 0..2 {
+                    e[6 + i] += sx[i] * dx + sy[i] * dy;
+                }
             }
         }
     }
@@ -666,22 +723,13 @@ struct G2p<'a, S> {
     alpha: f64,
     dt: f64,
     open: [bool; 4],
-    old_vx: &'a [f64],
-    old_vy: &'a [f64],
-    new_vx: &'a [f64],
-    new_vy: &'a [f64],
-    old_t: &'a [f64],
-    new_t: &'a [f64],
+    nodes: &'a [[f64; 8]],
 }
 
 impl<S> G2p<'_, S> {
-    /// Updates one chunk; returns (particles beyond an open side, particles out of cell
-    /// order after the move).
+    /// Updates one chunk; returns the number of particles beyond an open side.
     #[inline(always)]
-    fn chunk<const TEMP: bool, const K: usize>(
-        &self,
-        c: crate::particles::ChunkMut<'_>,
-    ) -> (usize, usize)
+    fn chunk<const TEMP: bool, const K: usize>(&self, c: ColumnsMut<'_>) -> usize
     where
         S: ShapeFunction<K>,
     {
@@ -692,13 +740,15 @@ impl<S> G2p<'_, S> {
         let (vx, vy) = (&mut c.vx[..n], &mut c.vy[..n]);
         let temp = &mut c.temperature[..n];
         let (txx, txy, tyy) = (&mut c.tau_xx[..n], &mut c.tau_xy[..n], &mut c.tau_yy[..n]);
-        let (exx, exy, eyy) = (&mut c.exx[..n], &mut c.exy[..n], &mut c.eyy[..n]);
+        let (exx, exy, eyy) = (
+            &mut c.strain_rate_xx[..n],
+            &mut c.strain_rate_xy[..n],
+            &mut c.strain_rate_yy[..n],
+        );
         let (alpha, beta) = (self.alpha, 1.0 - self.alpha);
         let dt = self.dt;
         let (gm, y_cap) = (self.solid.shear_modulus, self.solid.yield_stress);
         let mut escaped = 0;
-        let mut disorder = 0;
-        let mut prev_cell = 0;
         for k in 0..n {
             let st = stencil(&self.shape, g, x[k], y[k]);
             let base = st.base[0] + row * st.base[1];
@@ -708,33 +758,25 @@ impl<S> G2p<'_, S> {
             let mut tn = 0.0;
             let mut dtemp = 0.0;
             for b in 0..K {
-                let o = base + b * row;
-                let ovx = &self.old_vx[o..][..K];
-                let ovy = &self.old_vy[o..][..K];
-                let nvx = &self.new_vx[o..][..K];
-                let nvy = &self.new_vy[o..][..K];
+                let r = &self.nodes[base + b * row..][..K];
                 let (wyb, gyb) = (st.wy[b], st.gy[b]);
                 for a in 0..K {
+                    let e = &r[a];
                     let w = st.wx[a] * wyb;
                     let dx = st.gx[a] * wyb;
                     let dy = st.wx[a] * gyb;
-                    let (ux, uy) = (nvx[a], nvy[a]);
+                    let (ux, uy) = (e[0], e[1]);
                     un[0] += ux * w;
                     un[1] += uy * w;
-                    du[0] += (ux - ovx[a]) * w;
-                    du[1] += (uy - ovy[a]) * w;
+                    du[0] += e[2] * w;
+                    du[1] += e[3] * w;
                     l[0] += ux * dx;
                     l[1] += ux * dy;
                     l[2] += uy * dx;
                     l[3] += uy * dy;
-                }
-                if TEMP {
-                    let ot = &self.old_t[o..][..K];
-                    let nt = &self.new_t[o..][..K];
-                    for a in 0..K {
-                        let w = st.wx[a] * wyb;
-                        tn += nt[a] * w;
-                        dtemp += (nt[a] - ot[a]) * w;
+                    if TEMP {
+                        tn += e[4] * w;
+                        dtemp += e[5] * w;
                     }
                 }
             }
@@ -783,10 +825,7 @@ impl<S> G2p<'_, S> {
             x[k] = xn;
             y[k] = yn;
             escaped += out as usize;
-            let cell = g.cell_of(xn, yn);
-            disorder += (cell < prev_cell) as usize;
-            prev_cell = cell;
         }
-        (escaped, disorder)
+        escaped
     }
 }

@@ -114,10 +114,10 @@ fn burn_and_deletion_conserve_everything() {
     );
     // Positivity and the mass law on the survivors: m = m0 e^{−R Δt}, V scaled alike.
     for k in 0..p.len() {
-        assert!(p.mass[k] > 0.0);
+        assert!(p.mass()[k] > 0.0);
         assert!(
-            (p.volume[k] / p.mass[k] - p.volume0[k] / p.mass0[k]).abs()
-                < 1e-12 * p.volume0[k] / p.mass0[k]
+            (p.volume()[k] / p.mass()[k] - p.volume0()[k] / p.mass0()[k]).abs()
+                < 1e-12 * p.volume0()[k] / p.mass0()[k]
         );
     }
     // Per-particle and uniform rates, accumulating into the same sums.
@@ -134,10 +134,10 @@ fn burn_and_deletion_conserve_everything() {
     added.kinetic_energy -= gas_before.kinetic_energy;
     check(before2, p.totals(), added, "per-particle + uniform burn");
     // A uniform burn changes every particle by exactly the factor e^{−RΔt}.
-    let m = p.mass.clone();
+    let m = p.mass().to_vec();
     tr.burn(&mut p, BurnRate::Uniform(2e3), dt, &mut gas);
     let f = (-2e3f64 * dt).exp();
-    assert!(m.iter().zip(&p.mass).all(|(a, b)| *b == a * f));
+    assert!(m.iter().zip(p.mass()).all(|(a, b)| *b == a * f));
 }
 
 #[test]
@@ -185,7 +185,11 @@ fn outflow_through_open_sides_is_accounted() {
     }
     assert!(removed > 0 && removed < n0);
     assert_eq!(p.len(), n0 - removed);
-    assert!(p.x.iter().zip(&p.y).all(|(&x, &y)| grid.contains([x, y])));
+    assert!(p
+        .x()
+        .iter()
+        .zip(p.y())
+        .all(|(&x, &y)| grid.contains([x, y])));
     check(before, p.totals(), gas.totals(), "outflow");
     println!("outflow: {removed} of {n0} particles left");
     // Only cells next to the open left or bottom side received outflow.
@@ -244,6 +248,10 @@ fn walls_keep_every_particle() {
     close(p.totals().mass, before.mass, 1e-13, before.mass, "mass");
     assert_eq!(gas.totals().mass, 0.0);
     // Clamped onto the walls, inside the closed domain; some sit on the corner walls.
-    assert!(p.x.iter().zip(&p.y).all(|(&x, &y)| grid.contains([x, y])));
-    assert!(p.x.iter().filter(|&&x| x == 1.0).count() > 100);
+    assert!(p
+        .x()
+        .iter()
+        .zip(p.y())
+        .all(|(&x, &y)| grid.contains([x, y])));
+    assert!(p.x().iter().filter(|&&x| x == 1.0).count() > 100);
 }

@@ -110,17 +110,17 @@ fn run(threads: usize) -> (Vec<u64>, usize, usize) {
 
 fn particle_bits(p: &Particles) -> Vec<u64> {
     [
-        &p.x,
-        &p.y,
-        &p.vx,
-        &p.vy,
-        &p.mass,
-        &p.volume,
-        &p.temperature,
-        &p.tau_xx,
-        &p.tau_xy,
-        &p.tau_yy,
-        &p.strain_rate_xy,
+        &p.x(),
+        &p.y(),
+        &p.vx(),
+        &p.vy(),
+        &p.mass(),
+        &p.volume(),
+        &p.temperature(),
+        &p.tau_xx(),
+        &p.tau_xy(),
+        &p.tau_yy(),
+        &p.strain_rate_xy(),
     ]
     .iter()
     .flat_map(|a| a.iter().map(|v| v.to_bits()))

@@ -42,12 +42,12 @@ fn layout() -> impl Strategy<Value = (Grid, Particles)> {
                 let y = (oy + fy * ly).clamp(oy, oy + ly);
                 p.push([x, y], [ux, uy], m, m / 1800.0, t);
                 let k = p.len() - 1;
-                p.tau_xx[k] = sxx;
-                p.tau_xy[k] = sxy;
-                p.tau_yy[k] = syy;
-                p.strain_rate_xx[k] = sxx * 1e-6;
-                p.strain_rate_xy[k] = sxy * 1e-6;
-                p.strain_rate_yy[k] = syy * 1e-6;
+                p.tau_xx_mut()[k] = sxx;
+                p.tau_xy_mut()[k] = sxy;
+                p.tau_yy_mut()[k] = syy;
+                p.strain_rate_xx_mut()[k] = sxx * 1e-6;
+                p.strain_rate_xy_mut()[k] = sxy * 1e-6;
+                p.strain_rate_yy_mut()[k] = syy * 1e-6;
             }
             (grid, p)
         })
@@ -69,7 +69,7 @@ proptest! {
         tr.particles_to_grid(&p, &mut nodes);
         let t = p.totals();
         let sum = |f: &[f64]| f.iter().sum::<f64>();
-        let abs_p: f64 = (0..p.len()).map(|k| p.mass[k] * (p.vx[k].abs() + p.vy[k].abs())).sum();
+        let abs_p: f64 = (0..p.len()).map(|k| p.mass()[k] * (p.vx()[k].abs() + p.vy()[k].abs())).sum();
         close(sum(&nodes.mass), t.mass, 1e-13, t.mass, "node mass");
         close(sum(&nodes.momentum_x), t.momentum[0], 1e-13, abs_p, "node momentum x");
         close(sum(&nodes.momentum_y), t.momentum[1], 1e-13, abs_p, "node momentum y");
@@ -125,8 +125,8 @@ proptest! {
         }
         // Particles at rest and at 0 K, old nodal fields 0: FLIP then gives the new field.
         let mut p = p0.clone();
-        p.vx.fill(0.0); p.vy.fill(0.0); p.temperature.fill(0.0);
-        p.tau_xx.fill(0.0); p.tau_xy.fill(0.0); p.tau_yy.fill(0.0);
+        p.vx_mut().fill(0.0); p.vy_mut().fill(0.0); p.temperature_mut().fill(0.0);
+        p.tau_xx_mut().fill(0.0); p.tau_xy_mut().fill(0.0); p.tau_yy_mut().fill(0.0);
         let dt = 1e-7;
         let mut out = CellSums::new(&grid);
         let info = tr.grid_to_particles(
@@ -144,21 +144,21 @@ proptest! {
         let sym = [bm[0], 0.5 * (bm[1] + bm[2]), bm[3]];
         let half_tr = 0.5 * (sym[0] + sym[2]);
         for k in 0..p.len() {
-            let q = [p0.x[k], p0.y[k]];
+            let q = [p0.x()[k], p0.y()[k]];
             let [u, v, t] = lin(q);
-            close(p.vx[k], u, 1e-13, scale, "u_p x");
-            close(p.vy[k], v, 1e-13, scale, "u_p y");
-            close(p.temperature[k], t, 1e-13, 100.0 * scale, "T_p");
-            close(p.strain_rate_xx[k], sym[0], 1e-12, scale, "strain rate xx");
-            close(p.strain_rate_xy[k], sym[1], 1e-12, scale, "strain rate xy");
-            close(p.strain_rate_yy[k], sym[2], 1e-12, scale, "strain rate yy");
-            close(p.tau_xx[k], 2.0 * g * (sym[0] - half_tr) * dt, 1e-12, 2.0 * g * scale * dt, "tau xx");
-            close(p.tau_xy[k], 2.0 * g * sym[1] * dt, 1e-12, 2.0 * g * scale * dt, "tau xy");
+            close(p.vx()[k], u, 1e-13, scale, "u_p x");
+            close(p.vy()[k], v, 1e-13, scale, "u_p y");
+            close(p.temperature()[k], t, 1e-13, 100.0 * scale, "T_p");
+            close(p.strain_rate_xx()[k], sym[0], 1e-12, scale, "strain rate xx");
+            close(p.strain_rate_xy()[k], sym[1], 1e-12, scale, "strain rate xy");
+            close(p.strain_rate_yy()[k], sym[2], 1e-12, scale, "strain rate yy");
+            close(p.tau_xx()[k], 2.0 * g * (sym[0] - half_tr) * dt, 1e-12, 2.0 * g * scale * dt, "tau xx");
+            close(p.tau_xy()[k], 2.0 * g * sym[1] * dt, 1e-12, 2.0 * g * scale * dt, "tau xy");
             // Walls clamp a particle that would leave.
             let xe = (q[0] + dt * u).clamp(x0, x0 + lx);
             let ye = (q[1] + dt * v).clamp(y0, y0 + ly);
-            close(p.x[k], xe, 1e-15, q[0].abs() + scale * dt + 1.0, "x");
-            close(p.y[k], ye, 1e-15, q[1].abs() + scale * dt + 1.0, "y");
+            close(p.x()[k], xe, 1e-15, q[0].abs() + scale * dt + 1.0, "x");
+            close(p.y()[k], ye, 1e-15, q[1].abs() + scale * dt + 1.0, "y");
         }
     }
 
@@ -186,8 +186,8 @@ proptest! {
         let [x0, y0] = grid.origin();
         let mut p = p0.clone();
         for k in 0..p.len() {
-            p.x[k] = x0 + 0.01 * lx + 0.98 * (p.x[k] - x0);
-            p.y[k] = y0 + 0.01 * ly + 0.98 * (p.y[k] - y0);
+            p.x_mut()[k] = x0 + 0.01 * lx + 0.98 * (p.x()[k] - x0);
+            p.y_mut()[k] = y0 + 0.01 * ly + 0.98 * (p.y()[k] - y0);
         }
         let before = p.clone();
         let mut out = CellSums::new(&grid);
@@ -195,17 +195,17 @@ proptest! {
             &mut p, &nodes, &NodeUpdate { velocity_x: &ux, velocity_y: &uy, temperature: None }, dt, &mut out);
         prop_assert_eq!(info.removed, 0);
         prop_assert_eq!(p.len(), before.len());
-        prop_assert_eq!(&p.mass, &before.mass);
+        prop_assert_eq!(&p.mass(), &before.mass());
         for k in 0..p.len() {
-            let ex = before.x[k] + dt * cvel[0];
-            let ey = before.y[k] + dt * cvel[1];
-            close(p.x[k], ex, 4.0 * f64::EPSILON, ex.abs() + dt * cvel[0].abs(), "x");
-            close(p.y[k], ey, 4.0 * f64::EPSILON, ey.abs() + dt * cvel[1].abs(), "y");
-            close(p.vx[k], before.vx[k] + duv[0], 4.0 * f64::EPSILON, 20.0, "vx");
-            close(p.vy[k], before.vy[k] + duv[1], 4.0 * f64::EPSILON, 20.0, "vy");
+            let ex = before.x()[k] + dt * cvel[0];
+            let ey = before.y()[k] + dt * cvel[1];
+            close(p.x()[k], ex, 4.0 * f64::EPSILON, ex.abs() + dt * cvel[0].abs(), "x");
+            close(p.y()[k], ey, 4.0 * f64::EPSILON, ey.abs() + dt * cvel[1].abs(), "y");
+            close(p.vx()[k], before.vx()[k] + duv[0], 4.0 * f64::EPSILON, 20.0, "vx");
+            close(p.vy()[k], before.vy()[k] + duv[1], 4.0 * f64::EPSILON, 20.0, "vy");
             // A uniform field has no strain rate.
-            prop_assert!(p.strain_rate_xx[k].abs() < 1e-12 * 10.0 / grid.dx());
-            prop_assert_eq!(p.temperature[k], before.temperature[k]);
+            prop_assert!(p.strain_rate_xx()[k].abs() < 1e-12 * 10.0 / grid.dx());
+            prop_assert_eq!(p.temperature()[k], before.temperature()[k]);
         }
     }
 }

@@ -34,9 +34,9 @@ struct BarResult {
 fn run_bar(ncell: usize) -> BarResult {
     let l = 1.0;
     let h = l / ncell as f64;
-    let rho = 1.0;
+    let rho: f64 = 1.0;
     let modulus = 100.0; // G, Pa; M = G (see the module doc)
-    let c = (modulus / rho as f64).sqrt();
+    let c = (modulus / rho).sqrt();
     let v0 = 1e-3; // m/s: strain amplitude v0/c = 1e-4, geometric effects negligible
     let grid = Grid::new(ncell + 1, 1, l + h, h, [0.0, 0.0]).unwrap();
     let mut p = Particles::seed(&grid, 2, |cell| {
@@ -50,7 +50,7 @@ fn run_bar(ncell: usize) -> BarResult {
     .unwrap();
     let k = std::f64::consts::PI / (2.0 * l);
     for q in 0..p.len() {
-        p.vx[q] = v0 * (k * p.x[q]).sin();
+        p.vx_mut()[q] = v0 * (k * p.x()[q]).sin();
     }
     let solid = SolidParams {
         shear_modulus: modulus,
@@ -73,9 +73,10 @@ fn run_bar(ncell: usize) -> BarResult {
     let energy = |p: &Particles| -> f64 {
         (0..p.len())
             .map(|q| {
-                let tt = p.tau_xx[q].powi(2) + p.tau_yy[q].powi(2) + 2.0 * p.tau_xy[q].powi(2);
-                0.5 * p.mass[q] * (p.vx[q].powi(2) + p.vy[q].powi(2))
-                    + p.volume[q] * tt / (4.0 * modulus)
+                let tt =
+                    p.tau_xx()[q].powi(2) + p.tau_yy()[q].powi(2) + 2.0 * p.tau_xy()[q].powi(2);
+                0.5 * p.mass()[q] * (p.vx()[q].powi(2) + p.vy()[q].powi(2))
+                    + p.volume()[q] * tt / (4.0 * modulus)
             })
             .sum()
     };

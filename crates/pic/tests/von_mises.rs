@@ -55,7 +55,7 @@ fn von_mises_shear_follows_elastic_line_then_yield_surface() {
             &mut out,
         );
         let t = step as f64 * dt;
-        let tau = [p.tau_xx[0], p.tau_xy[0], p.tau_yy[0]];
+        let tau = [p.tau_xx()[0], p.tau_xy()[0], p.tau_yy()[0]];
         let elastic = 2.0 * g * gamma_dot * t;
         let expect = elastic.min(y_cap / 2f64.sqrt());
         assert!(
@@ -74,7 +74,7 @@ fn von_mises_shear_follows_elastic_line_then_yield_surface() {
             plastic_steps += 1;
             assert!((stress::norm(tau) - y_cap).abs() < 1e-12 * y_cap);
         }
-        assert!((p.strain_rate_xy[0] - gamma_dot).abs() < 1e-12 * gamma_dot);
+        assert!((p.strain_rate_xy()[0] - gamma_dot).abs() < 1e-12 * gamma_dot);
     }
     // Both branches were exercised.
     assert!(

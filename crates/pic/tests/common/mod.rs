@@ -41,12 +41,12 @@ pub fn random_particles(grid: &Grid, n: usize, rng: &mut Rng) -> Particles {
         );
     }
     for k in 0..n {
-        p.tau_xx[k] = rng.range(-1e6, 1e6);
-        p.tau_yy[k] = -p.tau_xx[k];
-        p.tau_xy[k] = rng.range(-1e6, 1e6);
-        p.strain_rate_xx[k] = rng.range(-10.0, 10.0);
-        p.strain_rate_xy[k] = rng.range(-10.0, 10.0);
-        p.strain_rate_yy[k] = rng.range(-10.0, 10.0);
+        p.tau_xx_mut()[k] = rng.range(-1e6, 1e6);
+        p.tau_yy_mut()[k] = -p.tau_xx()[k];
+        p.tau_xy_mut()[k] = rng.range(-1e6, 1e6);
+        p.strain_rate_xx_mut()[k] = rng.range(-10.0, 10.0);
+        p.strain_rate_xy_mut()[k] = rng.range(-10.0, 10.0);
+        p.strain_rate_yy_mut()[k] = rng.range(-10.0, 10.0);
     }
     p
 }
