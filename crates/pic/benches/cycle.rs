@@ -92,7 +92,7 @@ impl Case {
                 velocity_y: &self.uy,
                 temperature: Some(&self.tn),
             },
-            dt,
+            self.dt,
             &mut self.out,
         );
     }
