@@ -170,7 +170,6 @@ struct Work {
     usx: Vec<f64>,
     usy: Vec<f64>,
     mg1: Vec<f64>,
-    hg1: Vec<f64>,
     tg1: Vec<f64>,
     ms1: Vec<f64>,
     ts1: Vec<f64>,
@@ -178,7 +177,6 @@ struct Work {
     kx: Vec<f64>,
     share_s: Vec<f64>,
     burnt: Vec<f64>,
-    carried: Vec<f64>,
     rate: Vec<f64>,
     ugx1: Vec<f64>,
     ugy1: Vec<f64>,
@@ -202,7 +200,6 @@ struct Work {
     rhs: Vec<f64>,
     momx: Vec<f64>,
     momy: Vec<f64>,
-    qg: Vec<f64>,
     qs: Vec<f64>,
     sqx_g: Vec<f64>,
     sqy_g: Vec<f64>,
@@ -251,7 +248,6 @@ impl Work {
             usx: c(),
             usy: c(),
             mg1: c(),
-            hg1: c(),
             tg1: c(),
             ms1: c(),
             ts1: c(),
@@ -259,7 +255,6 @@ impl Work {
             kx: c(),
             share_s: c(),
             burnt: c(),
-            carried: c(),
             rate: c(),
             ugx1: c(),
             ugy1: c(),
@@ -283,7 +278,6 @@ impl Work {
             rhs: c(),
             momx: c(),
             momy: c(),
-            qg: c(),
             qs: c(),
             sqx_g: c(),
             sqy_g: c(),
@@ -722,7 +716,6 @@ impl Model {
                 w.tg1[c] = tg;
                 w.burnt[c] = 0.0;
                 w.kx[c] = 0.0;
-                w.carried[c] = 0.0;
                 w.rate[c] = 0.0;
                 w.qs[c] = 0.0;
                 w.ugx1[c] = self.gas.velocity_x[c];
@@ -764,7 +757,6 @@ impl Model {
             w.ts1[c] = out.solid_temperature;
             w.tg1[c] = out.gas_temperature;
             w.burnt[c] = out.burnt_mass;
-            w.carried[c] = out.enthalpy_carried;
             // Exchange conductance Ke θs θg V at the end state (W/(m K)), for sharing
             // the pressure work of this step between the phases.
             w.kx[c] = if out.theta_s > 0.0 && out.theta_g > 0.0 && out.solid_mass > 0.0 {
@@ -1329,8 +1321,9 @@ impl Model {
                 let r = v - vol_g - vol_s;
                 w.resid[c] = r;
                 let rel = (r / v).abs();
-                if !(rel <= worst) {
-                    worst = if rel.is_nan() { f64::INFINITY } else { rel };
+                let rel = if rel.is_nan() { f64::INFINITY } else { rel };
+                if rel > worst {
+                    worst = rel;
                     worst_cell = c;
                 }
                 if assemble {
@@ -1522,7 +1515,16 @@ impl Model {
         let m = self.material;
         for c in 0..self.grid.n_cells() {
             let dm = sink.mass[c] - self.w.burnt[c];
-            let dh = sink.enthalpy[c] - self.w.carried[c];
+            // The solid prediction (the exchange) removed `burnt` at the cell's start
+            // temperature and gave the remaining mass the new temperature; the
+            // particles did the same with their own masses and temperatures, so the gas
+            // gets what they actually lost minus what the prediction assumed.
+            let dh = sink.enthalpy[c]
+                - if self.w.burnt[c] > 0.0 {
+                    self.w.burnt[c] * m.solid_enthalpy(self.w.ts[c])
+                } else {
+                    0.0
+                };
             if dm != 0.0 || dh != 0.0 {
                 let mg = self.gas.mass[c];
                 let h = mg * m.gas_enthalpy(self.gas.temperature[c]) + dh;

@@ -19,10 +19,11 @@ pub enum Advection {
 }
 
 /// A prescribed reaction rate replacing the law (16) — a verification hook.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ReactionModel {
     /// The paper's rate (16): Arrhenius plus pore burning (default).
+    #[default]
     PoreBurning,
     /// Arrhenius (2) at the solid temperature only, no pore-burning term.
     ArrheniusOnly,
@@ -30,12 +31,6 @@ pub enum ReactionModel {
     Constant(f64),
     /// No reaction.
     Inert,
-}
-
-impl Default for ReactionModel {
-    fn default() -> Self {
-        Self::PoreBurning
-    }
 }
 
 /// Numerical parameters of [`crate::Model`]. A RON case names only the fields it

@@ -379,13 +379,15 @@ impl PressureSystem {
             let pre = Jacobi {
                 full_diag: &self.full_diag,
             };
-            let mut params = CgParams::<f64>::default();
             // faer 0.24 leaves the residual uninitialised for `Zero`; x = 0 with
             // `MaybeNonZero` computes r = b − A·0 explicitly.
-            params.initial_guess = InitialGuessStatus::MaybeNonZero;
-            params.rel_tolerance = rel_tol;
-            params.abs_tolerance = 0.0;
-            params.max_iters = max_iters;
+            let params = CgParams::<f64> {
+                initial_guess: InitialGuessStatus::MaybeNonZero,
+                rel_tolerance: rel_tol,
+                abs_tolerance: 0.0,
+                max_iters,
+                ..Default::default()
+            };
             self.x.fill(0.0);
             let out = MatMut::from_column_major_slice_mut(&mut self.x, n, 1);
             let b = MatRef::from_column_major_slice(rhs, n, 1);
