@@ -137,6 +137,22 @@ fn copy_bandwidth(c: &mut Criterion) {
             black_box(&dst);
         })
     });
+    // The same copy split over two threads (two halves), for the two-core figure.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    group.bench_function("copy_from_slice_256MB_2_threads", |b| {
+        pool.install(|| {
+            b.iter(|| {
+                use rayon::prelude::*;
+                dst.par_chunks_mut(n / 2)
+                    .zip(src.par_chunks(n / 2))
+                    .for_each(|(d, s)| d.copy_from_slice(black_box(s)));
+                black_box(&dst);
+            })
+        })
+    });
     group.finish();
 }
 
