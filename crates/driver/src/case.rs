@@ -1,0 +1,538 @@
+//! Case files: one RON document describing one run.
+//!
+//! A case is the crates' own parameter structs put together ([`ignis_laws::Material`],
+//! [`ignis_grid::Boundaries`], [`ignis_solver::Params`]), plus what only a run has: the
+//! grid size, the initial state, hot spots, the end time, the output schedule and the
+//! GO/NO-GO criterion. Every struct denies unknown fields, so a misspelt field is an
+//! error, not a silently ignored setting. Fields with a default may be omitted.
+//!
+//! Stable paths (scripts and `--set` depend on them): `initial.theta_g`,
+//! `initial.temperature`, `initial.pressure`, `end_time`, `hot_spots.temperature`
+//! (the target temperature of every hot spot).
+//!
+//! # Initial state
+//! `initial` is uniform over the domain, except in its `regions` (applied in order, a later
+//! region wins where they overlap), each of which may override the pressure, temperature,
+//! gas volume fraction and velocities of the cells whose centres it contains (a shock tube's
+//! two states). A gas volume fraction of exactly 1 means *no solid* in those cells (no
+//! particles are seeded): `theta_g: 1.0` everywhere gives a gas-only problem. Otherwise θg must
+//! lie in (0, 1).
+//!
+//! # Validation
+//! [`Case::validate`] returns every semantic problem as a
+//! [`ValidationError`](crate::diagnostics::ValidationError) (field path and what is allowed);
+//! [`crate::run::load_case`] turns them into `FILE:LINE:COL: message` diagnostics.
+
+use ignis_grid::{Boundaries, BoundaryCondition, Grid, Side};
+use ignis_laws::Material;
+use ignis_solver::Params;
+use serde::{Deserialize, Serialize};
+
+use crate::diagnostics::{ValidationError, Validator};
+
+/// A whole case file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// Free-text title, shown in pictures and file metadata. Default empty.
+    #[serde(default)]
+    pub title: String,
+    /// Grid and domain.
+    pub grid: GridSpec,
+    /// Material parameters; any field may be overridden, the rest default to PBX 9501.
+    #[serde(default)]
+    pub material: Material,
+    /// Initial state.
+    pub initial: Initial,
+    /// Boundary conditions per side and reduced-coupling layers (decision A9).
+    pub boundaries: Boundaries,
+    /// Hot spots heated at the start of the run (decision A8). Default none.
+    #[serde(default)]
+    pub hot_spots: Vec<HotSpot>,
+    /// Simulated time at which the run ends (s), > 0.
+    pub end_time: f64,
+    /// What is written, and when.
+    #[serde(default)]
+    pub output: OutputSpec,
+    /// Numerical parameters.
+    #[serde(default)]
+    pub numerics: Numerics,
+    /// The GO/NO-GO criterion (decision A11).
+    #[serde(default)]
+    pub verdict: VerdictSpec,
+}
+
+/// Grid size and domain extent; the origin is the lower-left corner `(0, 0)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridSpec {
+    /// Cells along x, >= 1 (the paper's "22 × 22 grid nodes" are 21 × 21 cells).
+    pub nx: usize,
+    /// Cells along y, >= 1.
+    pub ny: usize,
+    /// Domain width (m), > 0.
+    pub lx: f64,
+    /// Domain height (m), > 0.
+    pub ly: f64,
+}
+
+/// The initial state: uniform, except in `regions`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Initial {
+    /// Pressure (Pa), shared by both phases, > 0.
+    pub pressure: f64,
+    /// Temperature of both phases (K), > 0.
+    pub temperature: f64,
+    /// Gas volume fraction θg, in (0, 1); exactly 1 means no solid (gas only).
+    pub theta_g: f64,
+    /// Gas velocity (m/s). Default (0, 0).
+    #[serde(default)]
+    pub velocity_gas: [f64; 2],
+    /// Solid velocity (m/s). Default (0, 0).
+    #[serde(default)]
+    pub velocity_solid: [f64; 2],
+    /// Regions where the state differs from the uniform one, applied in order. Default none.
+    #[serde(default)]
+    pub regions: Vec<InitialRegion>,
+}
+
+/// A part of the domain with its own initial state; unset fields keep the value of the
+/// uniform state.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialRegion {
+    /// The cells concerned.
+    pub region: Region,
+    /// Pressure (Pa), > 0. Default: `initial.pressure`.
+    #[serde(default)]
+    pub pressure: Option<f64>,
+    /// Temperature of both phases (K), > 0. Default: `initial.temperature`.
+    #[serde(default)]
+    pub temperature: Option<f64>,
+    /// Gas volume fraction, in (0, 1], 1 = no solid. Default: `initial.theta_g`.
+    #[serde(default)]
+    pub theta_g: Option<f64>,
+    /// Gas velocity (m/s). Default: `initial.velocity_gas`.
+    #[serde(default)]
+    pub velocity_gas: Option<[f64; 2]>,
+    /// Solid velocity (m/s). Default: `initial.velocity_solid`.
+    #[serde(default)]
+    pub velocity_solid: Option<[f64; 2]>,
+}
+
+/// A set of cells.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Region {
+    /// One cell, by index (`i` along x, `j` along y, from 0 at the lower left).
+    Cell {
+        /// Column, `0..nx`.
+        i: usize,
+        /// Row, `0..ny`.
+        j: usize,
+    },
+    /// Every cell whose centre lies in the rectangle `[x0, x1] × [y0, y1]` (m, in domain
+    /// coordinates with the origin at the lower-left corner; the rectangle must lie in the
+    /// domain and contain at least one cell centre).
+    Rect {
+        /// Left edge (m).
+        x0: f64,
+        /// Bottom edge (m).
+        y0: f64,
+        /// Right edge (m).
+        x1: f64,
+        /// Top edge (m).
+        y1: f64,
+    },
+}
+
+fn default_heating_time() -> f64 {
+    1e-4
+}
+
+/// A hot spot: cells heated from `t = 0` to `heating_time` so that, without reaction
+/// or exchange with the surroundings, they would reach `temperature` (decision A8:
+/// constant volumetric source `q_k = θk ρk Cpk (T_hot − T0)/t_heat` in each phase, with
+/// θk, ρk and T0 of the initial state of the cell).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HotSpot {
+    /// The heated cells.
+    pub region: Region,
+    /// Target ("initial hot-spot") temperature (K), > 0. A value below the initial
+    /// temperature cools the cells.
+    pub temperature: f64,
+    /// Heating duration (s), > 0. Default 1e-4 (paper).
+    #[serde(default = "default_heating_time")]
+    pub heating_time: f64,
+}
+
+/// Output schedule. The initial and final states are always written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Interval between field records in `fields.nc` (s), > 0. Default 5e-4. Steps are
+    /// shortened to end exactly on every multiple of it.
+    pub interval: f64,
+    /// Extra times at which fields are written (s), >= 0. Default none.
+    pub times: Vec<f64>,
+    /// Times at which PNG pictures are drawn (s), >= 0: θg, Tg and the particles
+    /// (coloured by mass, with velocity arrows). Default none; the final state is always
+    /// drawn.
+    pub pictures: Vec<f64>,
+    /// Whether particle snapshots (`particles.nc`) are written with each field record.
+    /// Default true.
+    pub particles: bool,
+    /// A `history.csv` row every this many steps, >= 1 (plus one at every field record and
+    /// one at the end). Default 10.
+    pub history_every: u64,
+    /// Interval between checkpoints for `--resume` (s of simulated time), > 0; a checkpoint
+    /// is written after the first step that reaches each multiple. Default 1e-3.
+    pub checkpoint_interval: f64,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            interval: 5e-4,
+            times: Vec::new(),
+            pictures: Vec::new(),
+            particles: true,
+            history_every: 10,
+            checkpoint_interval: 1e-3,
+        }
+    }
+}
+
+/// Numerical parameters of the run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Numerics {
+    /// Particles per cell along each axis (n × n per cell), in 1..=8. Default 2.
+    pub particles_per_cell: usize,
+    /// First time step (s), > 0. Default `None`: a tenth of the smallest of the elastic
+    /// CFL, advective CFL and viscous bounds of the initial state (the solver's growth limit
+    /// then ramps Δt up to its own recommendation within a few tens of steps).
+    pub initial_dt: Option<f64>,
+    /// Upper bound on every time step (s), > 0. Default `None` (no bound).
+    pub max_dt: Option<f64>,
+    /// How many times a rejected step is retried with half the Δt before the run fails
+    /// (exit 3), in 0..=60. Default 12.
+    pub max_retries: u32,
+    /// The solver's own parameters ([`ignis_solver::Params`]: linear solver, tolerances,
+    /// CFL factors, advection scheme, reaction model, ...). Default: the solver's defaults.
+    pub solver: Params,
+}
+
+impl Default for Numerics {
+    fn default() -> Self {
+        Self {
+            particles_per_cell: 2,
+            initial_dt: None,
+            max_dt: None,
+            max_retries: 12,
+            solver: Params::default(),
+        }
+    }
+}
+
+/// The GO/NO-GO criterion (decision A11).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VerdictSpec {
+    /// GO once the solid mass left is below this fraction of the initial solid mass, in
+    /// (0, 1). Default 0.5.
+    pub solid_fraction: f64,
+    /// Stop the run as soon as the verdict is GO (it cannot change afterwards).
+    /// Default true.
+    pub stop_on_go: bool,
+}
+
+impl Default for VerdictSpec {
+    fn default() -> Self {
+        Self {
+            solid_fraction: 0.5,
+            stop_on_go: true,
+        }
+    }
+}
+
+/// The initial state of one cell, after the regions are applied.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellState {
+    /// Pressure (Pa).
+    pub pressure: f64,
+    /// Temperature of both phases (K).
+    pub temperature: f64,
+    /// Gas volume fraction (1 = no solid).
+    pub theta_g: f64,
+    /// Gas velocity (m/s).
+    pub velocity_gas: [f64; 2],
+    /// Solid velocity (m/s).
+    pub velocity_solid: [f64; 2],
+}
+
+fn region_errors(v: &mut Validator, path: &str, region: &Region, g: &GridSpec) {
+    match *region {
+        Region::Cell { i, j } => v.check(i < g.nx && j < g.ny, path, || {
+            format!(
+                "cell ({i}, {j}) is outside the grid: valid i is 0..={}, j is 0..={}",
+                g.nx.saturating_sub(1),
+                g.ny.saturating_sub(1)
+            )
+        }),
+        Region::Rect { x0, y0, x1, y1 } => {
+            let inside = |x: f64, l: f64| x.is_finite() && (0.0..=l).contains(&x);
+            if !(inside(x0, g.lx) && inside(x1, g.lx) && inside(y0, g.ly) && inside(y1, g.ly)) {
+                v.check(false, path, || {
+                    format!(
+                        "rectangle [{x0}, {x1}] × [{y0}, {y1}] m must lie in the domain [0, {}] × [0, {}] m",
+                        g.lx, g.ly
+                    )
+                });
+            } else if x1 <= x0 || y1 <= y0 {
+                v.check(false, path, || "needs x1 > x0 and y1 > y0".into());
+            } else if region_cells(region, g).is_empty() {
+                v.check(false, path, || "contains no cell centre".into());
+            }
+        }
+    }
+}
+
+/// The cells (`i + nx·j`) of `region` on grid `g` (empty if it lies outside).
+pub fn region_cells(region: &Region, g: &GridSpec) -> Vec<usize> {
+    match *region {
+        Region::Cell { i, j } => {
+            if i < g.nx && j < g.ny {
+                vec![i + g.nx * j]
+            } else {
+                Vec::new()
+            }
+        }
+        Region::Rect { x0, y0, x1, y1 } => {
+            let (dx, dy) = (g.lx / g.nx as f64, g.ly / g.ny as f64);
+            let mut cells = Vec::new();
+            for j in 0..g.ny {
+                for i in 0..g.nx {
+                    let (xc, yc) = ((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dy);
+                    if (x0..=x1).contains(&xc) && (y0..=y1).contains(&yc) {
+                        cells.push(i + g.nx * j);
+                    }
+                }
+            }
+            cells
+        }
+    }
+}
+
+impl Case {
+    /// The grid the case describes.
+    ///
+    /// # Errors
+    /// A [`ValidationError`] at `grid` for an invalid size (validated cases never fail).
+    pub fn make_grid(&self) -> Result<Grid, ValidationError> {
+        Grid::new(
+            self.grid.nx,
+            self.grid.ny,
+            self.grid.lx,
+            self.grid.ly,
+            [0.0, 0.0],
+        )
+        .map_err(|e| ValidationError::new("grid", e.to_string()))
+    }
+
+    /// Every semantic problem of the case, in field order (`Ok` if it is valid).
+    ///
+    /// # Errors
+    /// The list of problems, each a field path and what is allowed.
+    pub fn validate(&self) -> Result<(), Vec<ValidationError>> {
+        let mut v = Validator::new();
+        let g = &self.grid;
+        v.check(g.nx >= 1, "grid.nx", || {
+            format!("must be >= 1 cell, got {}", g.nx)
+        });
+        v.check(g.ny >= 1, "grid.ny", || {
+            format!("must be >= 1 cell, got {}", g.ny)
+        });
+        v.check(g.nx.saturating_mul(g.ny) <= 4_000_000, "grid", || {
+            format!("nx × ny must be at most 4e6 cells, got {} × {}", g.nx, g.ny)
+        });
+        v.positive("grid.lx", g.lx, "m");
+        v.positive("grid.ly", g.ly, "m");
+        if let Err(e) = self.material.validate() {
+            match e {
+                ignis_laws::LawError::InvalidParameter {
+                    field,
+                    value,
+                    expected,
+                } => v.check(false, format!("material.{field}"), || {
+                    format!("must be {expected}, got {value}")
+                }),
+                other => v.check(false, "material", || other.to_string()),
+            }
+        }
+        let i = &self.initial;
+        v.positive("initial.pressure", i.pressure, "Pa");
+        v.positive("initial.temperature", i.temperature, "K");
+        check_theta(&mut v, "initial.theta_g", i.theta_g);
+        for (name, u) in [
+            ("initial.velocity_gas", i.velocity_gas),
+            ("initial.velocity_solid", i.velocity_solid),
+        ] {
+            v.check(u.iter().all(|x| x.is_finite()), name, || {
+                format!("must be finite, got {u:?}")
+            });
+        }
+        for (k, r) in i.regions.iter().enumerate() {
+            let p = |f: &str| format!("initial.regions[{k}].{f}");
+            region_errors(&mut v, &p("region"), &r.region, g);
+            if let Some(x) = r.pressure {
+                v.positive(p("pressure"), x, "Pa");
+            }
+            if let Some(x) = r.temperature {
+                v.positive(p("temperature"), x, "K");
+            }
+            if let Some(x) = r.theta_g {
+                check_theta(&mut v, &p("theta_g"), x);
+            }
+            for (name, u) in [
+                ("velocity_gas", r.velocity_gas),
+                ("velocity_solid", r.velocity_solid),
+            ] {
+                if let Some(u) = u {
+                    v.check(u.iter().all(|x| x.is_finite()), p(name), || {
+                        format!("must be finite, got {u:?}")
+                    });
+                }
+            }
+        }
+        if let Err((field, message)) = self.boundaries.validate() {
+            v.check(false, format!("boundaries.{field}"), || message);
+        }
+        for (k, layer) in self.boundaries.reduced_coupling.iter().enumerate() {
+            let across = match layer.side {
+                Side::Left | Side::Right => g.nx,
+                Side::Bottom | Side::Top => g.ny,
+            };
+            v.check(
+                layer.layers <= across,
+                format!("boundaries.reduced_coupling[{k}].layers"),
+                || {
+                    format!(
+                        "must be at most {across} (the cells across the grid), got {}",
+                        layer.layers
+                    )
+                },
+            );
+        }
+        for (k, h) in self.hot_spots.iter().enumerate() {
+            let p = |f: &str| format!("hot_spots[{k}].{f}");
+            v.positive(p("temperature"), h.temperature, "K");
+            v.positive(p("heating_time"), h.heating_time, "s");
+            region_errors(&mut v, &p("region"), &h.region, g);
+        }
+        v.positive("end_time", self.end_time, "s");
+        let o = &self.output;
+        v.positive("output.interval", o.interval, "s");
+        v.positive("output.checkpoint_interval", o.checkpoint_interval, "s");
+        if o.interval.is_finite() && o.interval > 0.0 && self.end_time.is_finite() {
+            v.check(self.end_time / o.interval <= 1e6, "output.interval", || {
+                format!(
+                    "gives more than 1e6 records before end_time = {} s",
+                    self.end_time
+                )
+            });
+        }
+        v.check(o.history_every >= 1, "output.history_every", || {
+            format!("must be >= 1 step, got {}", o.history_every)
+        });
+        for (name, list) in [("output.times", &o.times), ("output.pictures", &o.pictures)] {
+            for (k, &t) in list.iter().enumerate() {
+                v.check(t.is_finite() && t >= 0.0, format!("{name}[{k}]"), || {
+                    format!("must be >= 0 s, got {t}")
+                });
+            }
+        }
+        let n = &self.numerics;
+        v.check(
+            (1..=8).contains(&n.particles_per_cell),
+            "numerics.particles_per_cell",
+            || format!("must be in 1..=8, got {}", n.particles_per_cell),
+        );
+        if let Some(dt) = n.initial_dt {
+            v.positive("numerics.initial_dt", dt, "s");
+        }
+        if let Some(dt) = n.max_dt {
+            v.positive("numerics.max_dt", dt, "s");
+        }
+        v.check(n.max_retries <= 60, "numerics.max_retries", || {
+            format!("must be in 0..=60, got {}", n.max_retries)
+        });
+        if let Err(e) = n.solver.validate() {
+            match e {
+                ignis_solver::SetupError::InvalidParameter {
+                    field,
+                    value,
+                    expected,
+                } => v.check(false, format!("numerics.solver.{field}"), || {
+                    format!("must be {expected}, got {value}")
+                }),
+                other => v.check(false, "numerics.solver", || other.to_string()),
+            }
+        }
+        v.in_open_range(
+            "verdict.solid_fraction",
+            self.verdict.solid_fraction,
+            0.0,
+            1.0,
+            "",
+        );
+        v.finish()
+    }
+
+    /// The cells of hot spot `k` (cell indices `i + nx·j`).
+    ///
+    /// # Panics
+    /// Panics if `k` is out of range.
+    pub fn hot_spot_cells(&self, k: usize) -> Vec<usize> {
+        region_cells(&self.hot_spots[k].region, &self.grid)
+    }
+
+    /// The initial state of every cell (storage order `i + nx·j`), regions applied.
+    pub fn initial_cells(&self) -> Vec<CellState> {
+        let i = &self.initial;
+        let uniform = CellState {
+            pressure: i.pressure,
+            temperature: i.temperature,
+            theta_g: i.theta_g,
+            velocity_gas: i.velocity_gas,
+            velocity_solid: i.velocity_solid,
+        };
+        let mut cells = vec![uniform; self.grid.nx * self.grid.ny];
+        for r in &i.regions {
+            for c in region_cells(&r.region, &self.grid) {
+                let s = &mut cells[c];
+                s.pressure = r.pressure.unwrap_or(s.pressure);
+                s.temperature = r.temperature.unwrap_or(s.temperature);
+                s.theta_g = r.theta_g.unwrap_or(s.theta_g);
+                s.velocity_gas = r.velocity_gas.unwrap_or(s.velocity_gas);
+                s.velocity_solid = r.velocity_solid.unwrap_or(s.velocity_solid);
+            }
+        }
+        cells
+    }
+
+    /// Whether any side is open (a constant-pressure boundary).
+    pub fn has_open_side(&self) -> bool {
+        Side::ALL
+            .iter()
+            .any(|&s| matches!(self.boundaries.side(s), BoundaryCondition::Pressure { .. }))
+    }
+}
+
+fn check_theta(v: &mut Validator, path: &str, x: f64) {
+    v.check(x > 0.0 && x <= 1.0, path, || {
+        format!("must be in (0, 1) (or exactly 1 for a cell without solid), got {x}")
+    });
+}

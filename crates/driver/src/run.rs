@@ -1,0 +1,1397 @@
+//! `ignis run`: loading a case, the run loop, hot-spot sources (A8), the GO/NO-GO verdict
+//! (A11), output, progress and checkpoints — as a library API that `cargo xtask` calls
+//! in-process, from several threads at once.
+//!
+//! # Library API
+//! ```no_run
+//! use ignis::run::{execute, load_case, RunOptions};
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let case = load_case("cases/hotspot-2pct.ron".as_ref(), &["hot_spots.temperature=700"])?;
+//! // No files at all (fastest): only the outcome.
+//! let outcome = execute(&case, &RunOptions::default())?;
+//! println!("{:?} after {} steps", outcome.summary.verdict, outcome.summary.steps);
+//! # Ok(()) }
+//! ```
+//! - [`load_case`] / [`load_case_str`] parse a RON case (syntax, unknown fields, types), apply
+//!   `--set` overrides in order, validate the result, and check that a model can be built from
+//!   it; every problem is an [`InputError`] (`FILE:LINE:COL: message`, exit 2).
+//!   [`LoadedCase::with_overrides`] derives a case with more overrides (a bisection varies
+//!   `hot_spots.temperature` of one loaded case).
+//! - [`execute`] runs a loaded case with [`RunOptions`]: `out_dir: None` writes nothing (no
+//!   files, no checkpoints, no pictures); `Some(dir)` writes the files of docs/output.md.
+//!   It returns a [`RunOutcome`] with the [`Summary`] (verdict, ignition time, wall time…) or
+//!   a [`RunError`] whose [`RunError::exit_code`] is the CLI's exit code.
+//! - Thread safety: `execute` has no global state: no statics, no tracing-subscriber set-up
+//!   (it only emits `tracing` events, which go wherever the caller's subscriber sends them, or
+//!   nowhere), no change of the working directory. Separate calls on separate threads are
+//!   independent; give each its own `out_dir` (or `None`).
+//!
+//! # The run loop
+//! 1. Build the model (grid, particles seeded `n × n` per cell where θg < 1, gas filling θg of
+//!    every cell at the cell's p and T), compute the hot-spot sources (A8).
+//! 2. Write the initial record (t = 0), pictures due at 0, a history row, a checkpoint.
+//! 3. Repeat: choose Δt = the solver's recommendation of the previous step
+//!    ([`ignis_solver::StepInfo::dt_next`]) — the first Δt is [`crate::case::Numerics::initial_dt`]
+//!    or a tenth of the smallest CFL/viscous bound of the initial state — capped by
+//!    `numerics.max_dt` and shortened so that the step ends exactly at the next *break*: a
+//!    multiple of `output.interval`, an `output.times` or `output.pictures` entry, a hot spot's
+//!    heating time, a moving wall's stop time, or `end_time` (when a break is less than two
+//!    steps away the remaining interval is split in two equal steps, to avoid slivers). The
+//!    heat sources are on for a step iff it starts before the hot spot's heating time, so no
+//!    step straddles it. A rejected step ([`ignis_solver::StepError`]; the state is unchanged)
+//!    is retried with half the Δt, at most `numerics.max_retries` times; then the run fails
+//!    (exit 3) with a diagnostic naming time, cell, quantity and value.
+//! 4. After each step: the verdict (GO once the solid mass is below `verdict.solid_fraction` of
+//!    the initial solid mass; stop if `verdict.stop_on_go`), output records and pictures due,
+//!    a history row every `output.history_every` steps (and at every record and at the end),
+//!    a checkpoint after the first step reaching each multiple of `output.checkpoint_interval`.
+//! 5. At the end (or at GO with `stop_on_go`): the final record and pictures (unless just
+//!    written), a final history row, `history.png`, `summary.json`.
+//!
+//! # Files in `out_dir`
+//! `case.ron` (the case text as given), `overrides.json` (the `--set` list), `fields.nc`,
+//! `particles.nc` (if `output.particles`), `history.csv`, `summary.json`, `checkpoint.bin`,
+//! `theta_g_<t>ms.png`, `temperature_gas_<t>ms.png`, `particles_<t>ms.png`, `history.png`.
+//!
+//! # Resume
+//! With [`RunOptions::resume`], the case and overrides stored in `out_dir` are used (the
+//! [`LoadedCase`] passed only supplies the file name for messages). A run whose
+//! `summary.json` exists is finished: resuming it is a no-op that returns the stored
+//! summary. Otherwise the run restarts from `checkpoint.bin` (model state and run-loop state:
+//! next output times, verdict, running maxima, Δt), the netCDF and CSV files are cut back to
+//! the checkpoint's time, and the run continues; the result equals an uninterrupted run bit
+//! for bit (apart from `wall_time_s`), because the checkpoint holds every `f64` exactly and
+//! the run loop's decisions depend only on the checkpointed state.
+
+use std::fs;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use ignis_grid::{BoundaryCondition, Grid, Side};
+use ignis_pic::{CellSeed, Particles};
+use ignis_solver::{GasState, Model, StepError, StepInfo};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use crate::case::Case;
+use crate::checkpoint::{read_checkpoint, write_checkpoint, CheckpointError};
+use crate::diagnostics::{parse_ron, InputError};
+use crate::output::history::{read_history, HistoryRow, HistoryWriter};
+use crate::output::netcdf::{FieldsWriter, NcMetadata, ParticlesWriter, Resume};
+use crate::output::pictures::{
+    draw_field, draw_history, draw_particles, FieldPicture, HistoryPicture, ParticlePicture,
+};
+use crate::output::summary::{read_summary, write_summary, Failure, Summary, Verdict};
+use crate::output::{FieldSnapshot, GridGeometry, ParticleSnapshot, CELL_VARIABLES};
+use crate::overrides::apply_set_args;
+
+/// File names inside the output directory.
+pub mod files {
+    /// The case text as given.
+    pub const CASE: &str = "case.ron";
+    /// The `--set` overrides (a JSON list of strings).
+    pub const OVERRIDES: &str = "overrides.json";
+    /// Cell fields.
+    pub const FIELDS: &str = "fields.nc";
+    /// Particle snapshots.
+    pub const PARTICLES: &str = "particles.nc";
+    /// Time history.
+    pub const HISTORY: &str = "history.csv";
+    /// Run summary (its presence marks a finished run).
+    pub const SUMMARY: &str = "summary.json";
+    /// Last checkpoint.
+    pub const CHECKPOINT: &str = "checkpoint.bin";
+    /// History picture.
+    pub const HISTORY_PNG: &str = "history.png";
+}
+
+/// Version of the checkpointed run state ([`crate::checkpoint`]'s state version).
+pub const RUN_STATE_VERSION: u32 = 1;
+
+/// A parsed, overridden and validated case, ready to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadedCase {
+    /// File name as given (for messages).
+    pub file: String,
+    /// The case text as read.
+    pub source: String,
+    /// The `--set` overrides applied, in order.
+    pub overrides: Vec<String>,
+    /// The case after overrides.
+    pub case: Case,
+    /// SHA-256 (hex) of the effective case (canonical RON of the case after overrides).
+    pub sha256: String,
+}
+
+/// Reads, parses, overrides and validates the case file `path`.
+///
+/// # Errors
+/// [`InputError`] (`FILE:LINE:COL: message`) for an unreadable file, a syntax error, an
+/// unknown field, a wrong type, a bad `--set`, or a semantic error.
+pub fn load_case<S: AsRef<str>>(path: &Path, overrides: &[S]) -> Result<LoadedCase, InputError> {
+    let file = path.display().to_string();
+    let source = fs::read_to_string(path).map_err(|e| InputError {
+        file: file.clone(),
+        position: None,
+        message: format!("cannot read the case file: {e}"),
+    })?;
+    load_case_str(&file, &source, overrides)
+}
+
+/// As [`load_case`], for case text already in memory (`file` names it in messages).
+///
+/// # Errors
+/// As [`load_case`].
+pub fn load_case_str<S: AsRef<str>>(
+    file: &str,
+    source: &str,
+    overrides: &[S],
+) -> Result<LoadedCase, InputError> {
+    let parsed: Case = parse_ron(file, source)?;
+    let overrides: Vec<String> = overrides.iter().map(|s| s.as_ref().to_owned()).collect();
+    let case = if overrides.is_empty() {
+        parsed
+    } else {
+        apply_set_args(&parsed, &overrides).map_err(|e| InputError {
+            file: file.to_owned(),
+            position: None,
+            message: e.to_string(),
+        })?
+    };
+    if let Err(errors) = case.validate() {
+        // All problems, one per line; the first carries the position of the error.
+        let mut it = errors.iter().map(|e| {
+            // A field changed by --set is not where the file says: no position then.
+            let overridden = overrides.iter().any(|o| {
+                let p = o.split('=').next().unwrap_or("").trim();
+                let plain = strip_indices(&e.path);
+                !p.is_empty()
+                    && (plain.starts_with(&strip_indices(p))
+                        || strip_indices(p).starts_with(&plain))
+            });
+            let mut ie = InputError::from_validation(file, source, e);
+            if overridden {
+                ie.position = None;
+                ie.message = format!("{} (set by --set)", ie.message);
+            }
+            ie
+        });
+        let mut first = it.next().expect("validate returns at least one error");
+        for more in it {
+            first.message.push('\n');
+            first.message.push_str(&more.to_string());
+        }
+        return Err(first);
+    }
+    let sha256 = case_digest(&case);
+    let loaded = LoadedCase {
+        file: file.to_owned(),
+        source: source.to_owned(),
+        overrides,
+        case,
+        sha256,
+    };
+    // Problems only the model set-up can see (none are expected after validation).
+    build_model(&loaded.case).map_err(|message| InputError {
+        file: file.to_owned(),
+        position: None,
+        message,
+    })?;
+    Ok(loaded)
+}
+
+fn strip_indices(path: &str) -> String {
+    let mut out = String::new();
+    let mut depth = 0;
+    for c in path.chars() {
+        match c {
+            '[' => depth += 1,
+            ']' => depth -= 1,
+            _ if depth == 0 => out.push(c),
+            _ => {}
+        }
+    }
+    out
+}
+
+impl LoadedCase {
+    /// The same case text with `extra` overrides applied after the existing ones.
+    ///
+    /// # Errors
+    /// As [`load_case`].
+    pub fn with_overrides<S: AsRef<str>>(&self, extra: &[S]) -> Result<LoadedCase, InputError> {
+        let mut all = self.overrides.clone();
+        all.extend(extra.iter().map(|s| s.as_ref().to_owned()));
+        load_case_str(&self.file, &self.source, &all)
+    }
+}
+
+fn case_digest(case: &Case) -> String {
+    let text = ron::to_string(case).unwrap_or_default();
+    Sha256::digest(text.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// How to run.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Output directory; `None` writes no files at all (fastest; what bisections use).
+    pub out_dir: Option<PathBuf>,
+    /// No log lines (tracing events) and no progress bar.
+    pub quiet: bool,
+    /// Draw a progress bar on stderr (only if stderr is a terminal and not `quiet`);
+    /// otherwise, unless `quiet`, a log line (tracing `info`) every 10 s of wall time.
+    pub progress: bool,
+    /// Continue the run in `out_dir` from its last checkpoint (see the module docs).
+    pub resume: bool,
+    /// Overwrite an existing output directory's run files.
+    pub force: bool,
+}
+
+/// The result of a finished run (GO or NO GO).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOutcome {
+    /// The summary (also written to `summary.json` when there is an output directory).
+    pub summary: Summary,
+    /// The output directory, if any.
+    pub out_dir: Option<PathBuf>,
+    /// Simulated time of the checkpoint the run resumed from, if it was resumed.
+    pub resumed_from: Option<f64>,
+    /// Whether the run had already finished (`--resume` of a finished run: nothing done).
+    pub already_finished: bool,
+}
+
+/// Why a run did not finish.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// Bad input (exit 2); nothing was written.
+    #[error("{0}")]
+    Input(#[from] InputError),
+    /// A numerical failure that step rejection could not cure (exit 3); the summary (with its
+    /// `failure` object) is in `summary.json` too, and the output written so far is valid.
+    #[error("{}", numerical_message(.summary))]
+    Numerical {
+        /// The summary of the state reached, with `failure` set.
+        summary: Box<Summary>,
+    },
+    /// Writing output failed (exit 1).
+    #[error("output: {0}")]
+    Output(String),
+}
+
+fn numerical_message(s: &Summary) -> String {
+    match &s.failure {
+        Some(f) => {
+            let cell = f
+                .cell
+                .map(|[i, j]| format!(" in cell (i = {i}, j = {j})"))
+                .unwrap_or_default();
+            format!(
+                "numerical failure at t = {:e} s (step {}){cell}: {} = {:e}: {}",
+                f.time_s, f.step, f.quantity, f.value, f.message
+            )
+        }
+        None => "numerical failure".to_owned(),
+    }
+}
+
+impl RunError {
+    /// The exit code of `ignis run`: 2 bad input, 3 numerical failure, 1 output error.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            RunError::Input(_) => 2,
+            RunError::Numerical { .. } => 3,
+            RunError::Output(_) => 1,
+        }
+    }
+}
+
+fn out_err(e: impl std::fmt::Display) -> RunError {
+    RunError::Output(e.to_string())
+}
+
+// ---------------------------------------------------------------------------------------------
+// Model set-up
+// ---------------------------------------------------------------------------------------------
+
+/// Builds the model of a validated case; the error is a message for an [`InputError`].
+fn build_model(case: &Case) -> Result<Model, String> {
+    let grid = case.make_grid().map_err(|e| e.to_string())?;
+    let m = case.material;
+    let cells = case.initial_cells();
+    let v = grid.cell_volume();
+    let particles = if cells.iter().all(|c| c.theta_g >= 1.0) {
+        Particles::default()
+    } else {
+        Particles::seed(&grid, case.numerics.particles_per_cell, |c| {
+            let s = cells[c];
+            (s.theta_g < 1.0).then(|| CellSeed {
+                density: m.solid_density(s.pressure, s.temperature),
+                solid_fraction: 1.0 - s.theta_g,
+                temperature: s.temperature,
+                velocity: s.velocity_solid,
+            })
+        })
+        .map_err(|e| format!("seeding particles: {e}"))?
+    };
+    let gas = GasState {
+        pressure: cells.iter().map(|s| s.pressure).collect(),
+        temperature: cells.iter().map(|s| s.temperature).collect(),
+        mass: cells
+            .iter()
+            .map(|s| s.theta_g * m.gas_density(s.pressure, s.temperature) * v)
+            .collect(),
+        velocity_x: cells.iter().map(|s| s.velocity_gas[0]).collect(),
+        velocity_y: cells.iter().map(|s| s.velocity_gas[1]).collect(),
+    };
+    Model::new(
+        grid,
+        case.boundaries.clone(),
+        m,
+        case.numerics.solver,
+        gas,
+        particles,
+    )
+    .map_err(|e| format!("model set-up: {e}"))
+}
+
+/// The hot-spot heat sources of decision A8: per hot spot, its heating time and the
+/// volumetric sources (W/m³) on the solid and the gas per cell,
+/// `q_k = θk ρk Cpk (T_hot − T0) / t_heat` with the initial θk, ρk, T0 of the cell.
+fn hot_spot_sources(case: &Case) -> Vec<(f64, Vec<f64>, Vec<f64>)> {
+    let m = case.material;
+    let cells = case.initial_cells();
+    let n = cells.len();
+    (0..case.hot_spots.len())
+        .map(|k| {
+            let h = case.hot_spots[k];
+            let mut qs = vec![0.0; n];
+            let mut qg = vec![0.0; n];
+            for c in case.hot_spot_cells(k) {
+                let s = cells[c];
+                let rate = (h.temperature - s.temperature) / h.heating_time;
+                let theta_s = 1.0 - s.theta_g;
+                qs[c] = theta_s * m.solid_density(s.pressure, s.temperature) * m.cp_solid * rate;
+                qg[c] = s.theta_g * m.gas_density(s.pressure, s.temperature) * m.cp_gas * rate;
+            }
+            (h.heating_time, qs, qg)
+        })
+        .collect()
+}
+
+/// The first Δt: a tenth of the smallest of the solver's elastic CFL, advective CFL and viscous
+/// bounds evaluated on the initial state.
+fn initial_dt(case: &Case, model: &Model) -> f64 {
+    if let Some(dt) = case.numerics.initial_dt {
+        return dt;
+    }
+    let p = &case.numerics.solver;
+    let g = model.grid();
+    let h = g.dx().min(g.dy());
+    let cells = model.cells();
+    let gas = model.gas();
+    let mut umax = 0.0f64;
+    let mut best = f64::INFINITY;
+    let mut rho_min = f64::INFINITY;
+    let mut cl_max = 0.0f64;
+    for c in 0..g.n_cells() {
+        umax = umax
+            .max(gas.velocity_x[c].hypot(gas.velocity_y[c]))
+            .max(cells.velocity_solid_x[c].hypot(cells.velocity_solid_y[c]));
+        if gas.mass[c] > 0.0 {
+            rho_min = rho_min.min(cells.density_gas[c]);
+        }
+        if cells.solid_mass[c] > 0.0 {
+            cl_max = cl_max.max(
+                model
+                    .material()
+                    .solid_longitudinal_wave_speed(cells.density_solid[c]),
+            );
+        }
+    }
+    for (_, wall) in [Side::Left, Side::Right, Side::Bottom, Side::Top]
+        .iter()
+        .map(|&s| (s, case.boundaries.side(s)))
+    {
+        if let BoundaryCondition::MovingWall { velocity, .. } = wall {
+            umax = umax.max(velocity.abs());
+        }
+    }
+    if umax > 0.0 {
+        best = best.min(p.cfl_advective * h / umax);
+    }
+    if cl_max > 0.0 {
+        best = best.min(p.cfl_elastic * h / (cl_max + umax));
+    }
+    if p.gas_viscosity && rho_min.is_finite() {
+        best = best.min(p.viscous_number * h * h * rho_min / model.material().mu_gas);
+    }
+    if !best.is_finite() {
+        // Nothing moves and nothing bounds Δt: start from a thousandth of the run.
+        best = case.end_time * 1e-2;
+    }
+    (0.1 * best).min(case.end_time)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Run-loop state (checkpointed)
+// ---------------------------------------------------------------------------------------------
+
+/// Everything the run loop decides from, besides the model: checkpointed with it so that a
+/// resumed run takes exactly the same decisions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LoopState {
+    /// Δt to try next, s.
+    dt_next: f64,
+    /// Limiter of the last accepted step (for history rows).
+    limiter: String,
+    /// Next multiple `k` of `output.interval` to write.
+    next_interval: u64,
+    /// Next index into the sorted `output.times`.
+    next_time: usize,
+    /// Next index into the sorted `output.pictures`.
+    next_picture: usize,
+    /// Next multiple of `output.checkpoint_interval` to checkpoint at.
+    next_checkpoint: u64,
+    /// Field records written.
+    records: usize,
+    /// Time of the last field record, s.
+    last_record_time: Option<f64>,
+    /// Time of the last pictures, s.
+    last_picture_time: Option<f64>,
+    /// Step count of the last history row.
+    last_history_step: Option<u64>,
+    /// Time at which the verdict became GO, s.
+    ignition_time: Option<f64>,
+    /// Running maxima over all states so far, K.
+    max_tg: f64,
+    /// Running maximum of the solid temperature, K.
+    max_ts: f64,
+    /// Initial solid and gas mass, kg/m.
+    solid0: f64,
+    /// Initial gas mass, kg/m.
+    gas0: f64,
+    /// Wall time spent before this process, s.
+    wall_before: f64,
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Saved {
+    run: LoopState,
+    model: ignis_solver::Checkpoint,
+}
+
+/// Breaks (times at which a step must end), sorted, plus the periodic output interval.
+struct Schedule {
+    /// Non-periodic breaks: heating times, moving-wall stops, output times, pictures, end.
+    breaks: Vec<f64>,
+    /// `output.times`, sorted.
+    times: Vec<f64>,
+    /// `output.pictures`, sorted.
+    pictures: Vec<f64>,
+    interval: f64,
+    checkpoint_interval: f64,
+    end: f64,
+    heating: Vec<f64>,
+}
+
+/// Whether time `t` has reached the scheduled time `at` (up to the round-off of summing Δt).
+fn reached(t: f64, at: f64) -> bool {
+    t >= at - 1e-9 * at.abs()
+}
+
+impl Schedule {
+    fn new(case: &Case) -> Self {
+        let end = case.end_time;
+        let sorted = |v: &[f64]| {
+            let mut v: Vec<f64> = v.iter().copied().filter(|&t| t <= end).collect();
+            v.sort_by(f64::total_cmp);
+            v.dedup();
+            v
+        };
+        let times = sorted(&case.output.times);
+        let pictures = sorted(&case.output.pictures);
+        let heating: Vec<f64> = case.hot_spots.iter().map(|h| h.heating_time).collect();
+        let mut breaks: Vec<f64> = times
+            .iter()
+            .chain(&pictures)
+            .chain(&heating)
+            .copied()
+            .collect();
+        for s in Side::ALL {
+            if let BoundaryCondition::MovingWall { until: Some(u), .. } = case.boundaries.side(s) {
+                breaks.push(*u);
+            }
+        }
+        breaks.push(end);
+        let breaks = sorted(&breaks);
+        Self {
+            breaks,
+            times,
+            pictures,
+            interval: case.output.interval,
+            checkpoint_interval: case.output.checkpoint_interval,
+            end,
+            heating,
+        }
+    }
+
+    /// The next break strictly after `t`.
+    fn next_break(&self, t: f64, next_interval: u64) -> f64 {
+        let periodic = next_interval as f64 * self.interval;
+        let listed = self
+            .breaks
+            .iter()
+            .copied()
+            .find(|&b| !reached(t, b))
+            .unwrap_or(self.end);
+        let mut b = listed.min(self.end);
+        if !reached(t, periodic) {
+            b = b.min(periodic);
+        }
+        b
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Output sinks
+// ---------------------------------------------------------------------------------------------
+
+struct Sinks {
+    dir: PathBuf,
+    fields: FieldsWriter,
+    particles: Option<ParticlesWriter>,
+    history: HistoryWriter,
+    geometry: GridGeometry,
+}
+
+fn geometry(grid: &Grid) -> GridGeometry {
+    GridGeometry {
+        nx: grid.nx(),
+        ny: grid.ny(),
+        dx: grid.dx(),
+        dy: grid.dy(),
+        origin: grid.origin(),
+    }
+}
+
+fn field_snapshot<'a>(model: &'a Model, geo: GridGeometry) -> FieldSnapshot<'a> {
+    let c = model.cells();
+    let g = model.gas();
+    let data: [(&str, &'a [f64]); 11] = [
+        ("theta_g", &c.theta_g),
+        ("pressure", &g.pressure),
+        ("temperature_gas", &g.temperature),
+        ("temperature_solid", &c.temperature_solid),
+        ("density_gas", &c.density_gas),
+        ("density_solid", &c.density_solid),
+        ("reaction_rate", &c.reaction_rate),
+        ("velocity_gas_x", &g.velocity_x),
+        ("velocity_gas_y", &g.velocity_y),
+        ("velocity_solid_x", &c.velocity_solid_x),
+        ("velocity_solid_y", &c.velocity_solid_y),
+    ];
+    let mut snap = FieldSnapshot::new(model.time(), geo);
+    for (name, d) in data {
+        snap = snap
+            .with(name, d)
+            .expect("every name is one of CELL_VARIABLES");
+    }
+    snap
+}
+
+fn particle_snapshot(model: &Model) -> ParticleSnapshot<'_> {
+    let p = model.particles();
+    ParticleSnapshot {
+        time: model.time(),
+        x: p.x().into(),
+        y: p.y().into(),
+        mass: p.mass().into(),
+        vx: p.vx().into(),
+        vy: p.vy().into(),
+        temperature: p.temperature().into(),
+    }
+}
+
+fn history_row(model: &Model, st: &LoopState, dt: f64) -> HistoryRow {
+    let b = model.budgets();
+    HistoryRow {
+        time_s: model.time(),
+        dt_s: dt,
+        dt_limiter: st.limiter.clone(),
+        max_tg_k: max_of(&model.gas().temperature),
+        max_ts_k: max_solid_temperature(model),
+        solid_mass_kg_per_m: b.solid_mass,
+        gas_mass_kg_per_m: b.gas_mass,
+        gas_outflow_kg_per_m: b.gas_outflow,
+        energy_j_per_m: b.enthalpy + b.kinetic_energy,
+    }
+}
+
+fn max_of(v: &[f64]) -> f64 {
+    v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Largest solid temperature over the cells holding solid (NaN-free; −∞ without solid).
+fn max_solid_temperature(model: &Model) -> f64 {
+    let c = model.cells();
+    c.temperature_solid
+        .iter()
+        .zip(&c.solid_mass)
+        .filter(|(_, &m)| m > 0.0)
+        .map(|(&t, _)| t)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+fn picture_name(name: &str, t: f64) -> String {
+    format!("{name}_{:.4}ms.png", t * 1e3)
+}
+
+fn draw_pictures(dir: &Path, model: &Model, geo: &GridGeometry) -> Result<(), RunError> {
+    let t = model.time();
+    let snap = field_snapshot(model, *geo);
+    for name in ["theta_g", "temperature_gas"] {
+        let data = &snap.field(name).expect("standard field").data;
+        let style = FieldPicture::for_variable(name);
+        draw_field(&dir.join(picture_name(name, t)), geo, t, data, &style).map_err(out_err)?;
+    }
+    if !model.particles().is_empty() {
+        draw_particles(
+            &dir.join(picture_name("particles", t)),
+            geo,
+            &particle_snapshot(model),
+            &ParticlePicture::default(),
+        )
+        .map_err(out_err)?;
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------------
+// Progress
+// ---------------------------------------------------------------------------------------------
+
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    log: bool,
+    last_log: Instant,
+    last_draw: Instant,
+    started: Instant,
+    end: f64,
+}
+
+impl Progress {
+    fn new(opts: &RunOptions, end: f64) -> Self {
+        let bar = (opts.progress && !opts.quiet && std::io::stderr().is_terminal()).then(|| {
+            let bar = indicatif::ProgressBar::new(1000);
+            let style = indicatif::ProgressStyle::with_template(
+                "{bar:30} {percent:>3}% [{elapsed_precise} < {eta_precise}] {msg}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+            bar.set_style(style);
+            bar
+        });
+        let log = bar.is_none() && !opts.quiet;
+        Self {
+            bar,
+            log,
+            last_log: Instant::now(),
+            last_draw: Instant::now() - Duration::from_secs(1),
+            started: Instant::now(),
+            end,
+        }
+    }
+
+    fn update(&mut self, model: &Model, info: &StepInfo, force: bool) {
+        let now = Instant::now();
+        let msg = || {
+            format!(
+                "t = {:.4e} s, Δt = {:.2e} s ({:?}), max Tg = {:.1} K, solid left = {:.4} %",
+                model.time(),
+                info.dt,
+                info.limit,
+                max_of(&model.gas().temperature),
+                100.0 * model.budgets().solid_mass / initial_solid_or_one(model),
+            )
+        };
+        if let Some(bar) = &self.bar {
+            if force || now - self.last_draw > Duration::from_millis(100) {
+                self.last_draw = now;
+                bar.set_position(((model.time() / self.end) * 1000.0).clamp(0.0, 1000.0) as u64);
+                bar.set_message(msg());
+            }
+        } else if self.log && (force || now - self.last_log > Duration::from_secs(10)) {
+            self.last_log = now;
+            let frac = (model.time() / self.end).clamp(1e-12, 1.0);
+            let elapsed = (now - self.started).as_secs_f64();
+            tracing::info!(
+                "{:5.1} % step {}: {}, ETA {:.0} s",
+                100.0 * frac,
+                model.steps(),
+                msg(),
+                elapsed * (1.0 - frac) / frac
+            );
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+fn initial_solid_or_one(model: &Model) -> f64 {
+    // The bar shows solid left relative to the particles' initial mass.
+    let m0: f64 = model.particles().mass0().iter().sum();
+    if m0 > 0.0 {
+        m0
+    } else {
+        1.0
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// execute
+// ---------------------------------------------------------------------------------------------
+
+fn input_err(file: &str, message: impl Into<String>) -> RunError {
+    RunError::Input(InputError {
+        file: file.to_owned(),
+        position: None,
+        message: message.into(),
+    })
+}
+
+/// Runs a loaded case (see the module documentation).
+///
+/// # Errors
+/// [`RunError::Input`] for an unusable output directory (exists without `force`/`resume`,
+/// not a run directory on `resume`) — nothing is written then; [`RunError::Numerical`] for a
+/// failure step rejection cannot cure; [`RunError::Output`] if writing fails.
+pub fn execute(loaded: &LoadedCase, opts: &RunOptions) -> Result<RunOutcome, RunError> {
+    let wall = Instant::now();
+    let Some(dir) = opts.out_dir.clone() else {
+        return run_loop(loaded, opts, None, None, wall);
+    };
+    let dir_name = dir.display().to_string();
+    if opts.resume {
+        if !dir.join(files::CASE).is_file() {
+            return Err(input_err(
+                &dir_name,
+                "cannot resume: not an ignis run directory (no case.ron)",
+            ));
+        }
+        let summary_path = dir.join(files::SUMMARY);
+        if summary_path.is_file() {
+            let summary = read_summary(&summary_path).map_err(out_err)?;
+            if summary.failure.is_some() {
+                return Err(RunError::Numerical {
+                    summary: Box::new(summary),
+                });
+            }
+            return Ok(RunOutcome {
+                summary,
+                out_dir: Some(dir),
+                resumed_from: None,
+                already_finished: true,
+            });
+        }
+        let case_path = dir.join(files::CASE);
+        let source = fs::read_to_string(&case_path)
+            .map_err(|e| input_err(&dir_name, format!("cannot read case.ron: {e}")))?;
+        let overrides: Vec<String> = match fs::read_to_string(dir.join(files::OVERRIDES)) {
+            Ok(text) => serde_json::from_str(&text)
+                .map_err(|e| input_err(&dir_name, format!("overrides.json: {e}")))?,
+            Err(_) => Vec::new(),
+        };
+        let stored = load_case_str(&case_path.display().to_string(), &source, &overrides)?;
+        if stored.sha256 != loaded.sha256 {
+            tracing::warn!(
+                "resuming {}: using the case and overrides stored there, not {} with the given --set",
+                dir_name,
+                loaded.file
+            );
+        }
+        let ckpt = dir.join(files::CHECKPOINT);
+        let saved = if ckpt.is_file() {
+            Some(
+                read_checkpoint::<Saved>(&ckpt, RUN_STATE_VERSION)
+                    .map_err(|e: CheckpointError| out_err(e))?,
+            )
+        } else {
+            None
+        };
+        return run_loop(&stored, opts, Some(&dir), saved, wall);
+    }
+    if dir.exists() && !opts.force {
+        return Err(input_err(
+            &dir_name,
+            "output directory exists (use --force to overwrite its run files, or --resume to continue the run in it)",
+        ));
+    }
+    run_loop(loaded, opts, Some(&dir), None, wall)
+}
+
+/// Removes the run files of an earlier run in `dir` (for `--force`).
+fn clean_run_files(dir: &Path) -> Result<(), RunError> {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return Ok(());
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let ours = [
+            files::FIELDS,
+            files::PARTICLES,
+            files::HISTORY,
+            files::SUMMARY,
+            files::CHECKPOINT,
+            files::HISTORY_PNG,
+        ]
+        .contains(&name.as_str())
+            || (name.ends_with("ms.png")
+                && ["theta_g_", "temperature_gas_", "particles_"]
+                    .iter()
+                    .any(|p| name.starts_with(p)));
+        if ours {
+            fs::remove_file(e.path()).map_err(out_err)?;
+        }
+    }
+    Ok(())
+}
+
+#[allow(clippy::too_many_lines)]
+fn run_loop(
+    loaded: &LoadedCase,
+    opts: &RunOptions,
+    dir: Option<&Path>,
+    saved: Option<Saved>,
+    wall: Instant,
+) -> Result<RunOutcome, RunError> {
+    let case = &loaded.case;
+    let fresh = build_model(case).map_err(|m| input_err(&loaded.file, m))?;
+    let sched = Schedule::new(case);
+    let sources = hot_spot_sources(case);
+    let resumed_from = saved.as_ref().map(|s| s.model.time);
+
+    let (mut model, mut st) = match saved {
+        Some(s) => {
+            let grid = case
+                .make_grid()
+                .map_err(|e| input_err(&loaded.file, e.to_string()))?;
+            let model = Model::from_checkpoint(
+                grid,
+                case.boundaries.clone(),
+                case.material,
+                case.numerics.solver,
+                s.model,
+            )
+            .map_err(|e| out_err(format!("checkpoint does not fit the case: {e}")))?;
+            (model, s.run)
+        }
+        None => {
+            let b = fresh.budgets();
+            let st = LoopState {
+                dt_next: initial_dt(case, &fresh),
+                limiter: "initial".to_owned(),
+                next_interval: 0,
+                next_time: 0,
+                next_picture: 0,
+                next_checkpoint: 0,
+                records: 0,
+                last_record_time: None,
+                last_picture_time: None,
+                last_history_step: None,
+                ignition_time: None,
+                max_tg: max_of(&fresh.gas().temperature),
+                max_ts: max_solid_temperature(&fresh),
+                solid0: b.solid_mass,
+                gas0: b.gas_mass,
+                wall_before: 0.0,
+            };
+            (fresh, st)
+        }
+    };
+
+    // Output files.
+    let mut sinks = match dir {
+        None => None,
+        Some(dir) => Some(open_sinks(
+            dir,
+            loaded,
+            &model,
+            &st,
+            resumed_from.is_some(),
+            opts,
+        )?),
+    };
+
+    let mut progress = Progress::new(opts, sched.end);
+    let mut active: Option<Vec<bool>> = None;
+    let title = case.title.clone();
+
+    // Events at the current state (t = 0 for a fresh run; nothing on resume, since the
+    // checkpoint was taken after the events of its step).
+    let fresh_start = resumed_from.is_none();
+    if fresh_start {
+        if let Some(s) = sinks.as_mut() {
+            events(&model, &mut st, &sched, s, case, 0.0, false)?;
+            save_checkpoint(s, &model, &st, wall)?;
+        } else {
+            advance_schedule(&model, &mut st, &sched);
+        }
+    }
+
+    let mut finished =
+        reached(model.time(), sched.end) || (st.ignition_time.is_some() && case.verdict.stop_on_go);
+    let mut last_info: Option<StepInfo> = None;
+    while !finished {
+        let t = model.time();
+        // Heat sources: hot spot k is on iff this step starts before its heating time.
+        let now_active: Vec<bool> = sched.heating.iter().map(|&h| !reached(t, h)).collect();
+        if active.as_ref() != Some(&now_active) {
+            if now_active.iter().any(|&a| a) {
+                let n = model.grid().n_cells();
+                let (mut qs, mut qg) = (vec![0.0; n], vec![0.0; n]);
+                for ((_, s, g), _) in sources.iter().zip(&now_active).filter(|(_, &a)| a) {
+                    for c in 0..n {
+                        qs[c] += s[c];
+                        qg[c] += g[c];
+                    }
+                }
+                model.set_heat_sources(&qs, &qg);
+            } else {
+                model.clear_heat_sources();
+            }
+            active = Some(now_active);
+        }
+
+        // Δt: the recommendation, capped, ending exactly on the next break.
+        let mut dt = st.dt_next;
+        if let Some(m) = case.numerics.max_dt {
+            dt = dt.min(m);
+        }
+        let b = sched.next_break(t, st.next_interval);
+        let rem = b - t;
+        if dt >= rem * (1.0 - 1e-9) {
+            dt = rem;
+        } else if dt > 0.5 * rem {
+            dt = 0.5 * rem;
+        }
+
+        let mut tries = 0u32;
+        let info = loop {
+            match model.step(dt) {
+                Ok(info) => break info,
+                Err(e) if tries < case.numerics.max_retries => {
+                    tracing::debug!("step rejected ({e}); retrying with Δt = {:e} s", 0.5 * dt);
+                    tries += 1;
+                    dt *= 0.5;
+                }
+                Err(e) => {
+                    progress.finish();
+                    return Err(fail(
+                        &model,
+                        &mut st,
+                        sinks.as_mut(),
+                        loaded,
+                        e,
+                        dt,
+                        tries,
+                        wall,
+                    ));
+                }
+            }
+        };
+        st.dt_next = info.dt_next;
+        st.limiter = format!("{:?}", info.limit);
+        st.max_tg = st.max_tg.max(max_of(&model.gas().temperature));
+        st.max_ts = st.max_ts.max(max_solid_temperature(&model));
+        // Solid that left through open sides has not burnt: it does not count (A11).
+        let b = model.budgets();
+        let solid = b.solid_mass + b.solid_outflow;
+        if st.ignition_time.is_none()
+            && st.solid0 > 0.0
+            && solid < case.verdict.solid_fraction * st.solid0
+        {
+            st.ignition_time = Some(model.time());
+            tracing::debug!("GO at t = {:e} s", model.time());
+        }
+        finished = reached(model.time(), sched.end)
+            || (st.ignition_time.is_some() && case.verdict.stop_on_go);
+        match sinks.as_mut() {
+            Some(s) => {
+                events(&model, &mut st, &sched, s, case, info.dt, finished)?;
+                let ck = st.next_checkpoint as f64 * sched.checkpoint_interval;
+                if !finished && reached(model.time(), ck) {
+                    while reached(
+                        model.time(),
+                        st.next_checkpoint as f64 * sched.checkpoint_interval,
+                    ) {
+                        st.next_checkpoint += 1;
+                    }
+                    save_checkpoint(s, &model, &st, wall)?;
+                }
+            }
+            None => advance_schedule(&model, &mut st, &sched),
+        }
+        progress.update(&model, &info, false);
+        last_info = Some(info);
+    }
+    if let Some(info) = &last_info {
+        progress.update(&model, info, true);
+    }
+    progress.finish();
+
+    let summary = make_summary(&model, &st, loaded, wall, None);
+    if let Some(s) = sinks.as_mut() {
+        let rows = read_history(&s.dir.join(files::HISTORY)).map_err(out_err)?;
+        if !rows.is_empty() {
+            let style = HistoryPicture {
+                title: if title.is_empty() {
+                    "Run history".to_owned()
+                } else {
+                    format!("{title}: history")
+                },
+                ..HistoryPicture::default()
+            };
+            draw_history(&s.dir.join(files::HISTORY_PNG), &rows, &style).map_err(out_err)?;
+        }
+        write_summary(&s.dir.join(files::SUMMARY), &summary).map_err(out_err)?;
+        // A finished run needs no checkpoint: summary.json marks it finished.
+        let _ = fs::remove_file(s.dir.join(files::CHECKPOINT));
+    }
+    if !opts.quiet {
+        tracing::info!(
+            "{}: {:?} at t = {:e} s after {} steps, {:.2} s wall",
+            loaded.file,
+            summary.verdict,
+            summary.t_end_s,
+            summary.steps,
+            summary.wall_time_s
+        );
+    }
+    Ok(RunOutcome {
+        summary,
+        out_dir: dir.map(Path::to_path_buf),
+        resumed_from,
+        already_finished: false,
+    })
+}
+
+fn open_sinks(
+    dir: &Path,
+    loaded: &LoadedCase,
+    model: &Model,
+    st: &LoopState,
+    resuming: bool,
+    opts: &RunOptions,
+) -> Result<Sinks, RunError> {
+    let geo = geometry(model.grid());
+    let capacity = model.particles().len();
+    let case = &loaded.case;
+    if resuming {
+        let keep = Resume::KeepUpTo(model.time());
+        let fields = FieldsWriter::resume(&dir.join(files::FIELDS), &geo, &CELL_VARIABLES, keep)
+            .map_err(out_err)?;
+        if fields.records() != st.records {
+            return Err(out_err(format!(
+                "{}: {} records up to the checkpoint, expected {}",
+                fields.path().display(),
+                fields.records(),
+                st.records
+            )));
+        }
+        let particles = if case.output.particles {
+            // The capacity is the initial particle count, stored in the file itself.
+            let cap = particle_capacity(&dir.join(files::PARTICLES))?;
+            Some(ParticlesWriter::resume(&dir.join(files::PARTICLES), cap, keep).map_err(out_err)?)
+        } else {
+            None
+        };
+        let history = HistoryWriter::resume(&dir.join(files::HISTORY), keep).map_err(out_err)?;
+        return Ok(Sinks {
+            dir: dir.to_path_buf(),
+            fields,
+            particles,
+            history,
+            geometry: geo,
+        });
+    }
+    fs::create_dir_all(dir).map_err(|e| out_err(format!("{}: {e}", dir.display())))?;
+    if opts.force {
+        clean_run_files(dir)?;
+    }
+    crate::output::atomic_write(&dir.join(files::CASE), loaded.source.as_bytes())
+        .map_err(out_err)?;
+    let overrides = serde_json::to_string_pretty(&loaded.overrides).map_err(out_err)?;
+    crate::output::atomic_write(&dir.join(files::OVERRIDES), overrides.as_bytes())
+        .map_err(out_err)?;
+    let mut meta = NcMetadata::default();
+    if !case.title.is_empty() {
+        meta.title = case.title.clone();
+    }
+    meta.extra
+        .push(("case_sha256".to_owned(), loaded.sha256.clone()));
+    meta.extra
+        .push(("case_file".to_owned(), loaded.file.clone()));
+    if !loaded.overrides.is_empty() {
+        meta.extra
+            .push(("overrides".to_owned(), loaded.overrides.join(" ")));
+    }
+    let fields = FieldsWriter::create(&dir.join(files::FIELDS), &geo, &CELL_VARIABLES, &meta)
+        .map_err(out_err)?;
+    let particles = if case.output.particles {
+        Some(
+            ParticlesWriter::create(&dir.join(files::PARTICLES), capacity, &meta)
+                .map_err(out_err)?,
+        )
+    } else {
+        None
+    };
+    let history = HistoryWriter::create(&dir.join(files::HISTORY)).map_err(out_err)?;
+    Ok(Sinks {
+        dir: dir.to_path_buf(),
+        fields,
+        particles,
+        history,
+        geometry: geo,
+    })
+}
+
+fn particle_capacity(path: &Path) -> Result<usize, RunError> {
+    let reader = netcdf3::FileReader::open(path)
+        .map_err(|e| out_err(format!("{}: {e:?}", path.display())))?;
+    reader
+        .data_set()
+        .dim_size(crate::output::netcdf::PARTICLE_DIM)
+        .ok_or_else(|| out_err(format!("{}: no particle dimension", path.display())))
+}
+
+/// Advances the output schedule past the current time when nothing is written.
+fn advance_schedule(model: &Model, st: &mut LoopState, sched: &Schedule) {
+    let t = model.time();
+    while reached(t, st.next_interval as f64 * sched.interval) {
+        st.next_interval += 1;
+    }
+    while st.next_time < sched.times.len() && reached(t, sched.times[st.next_time]) {
+        st.next_time += 1;
+    }
+    while st.next_picture < sched.pictures.len() && reached(t, sched.pictures[st.next_picture]) {
+        st.next_picture += 1;
+    }
+}
+
+/// Writes what is due at the current state.
+#[allow(clippy::too_many_arguments)]
+fn events(
+    model: &Model,
+    st: &mut LoopState,
+    sched: &Schedule,
+    s: &mut Sinks,
+    case: &Case,
+    dt: f64,
+    last: bool,
+) -> Result<(), RunError> {
+    let t = model.time();
+    let mut record = last;
+    while reached(t, st.next_interval as f64 * sched.interval) {
+        st.next_interval += 1;
+        record = true;
+    }
+    while st.next_time < sched.times.len() && reached(t, sched.times[st.next_time]) {
+        st.next_time += 1;
+        record = true;
+    }
+    let mut picture = last;
+    while st.next_picture < sched.pictures.len() && reached(t, sched.pictures[st.next_picture]) {
+        st.next_picture += 1;
+        picture = true;
+    }
+    if record && st.last_record_time.map(f64::to_bits) != Some(t.to_bits()) {
+        s.fields
+            .write(&field_snapshot(model, s.geometry))
+            .map_err(out_err)?;
+        if let Some(p) = s.particles.as_mut() {
+            p.write(&particle_snapshot(model)).map_err(out_err)?;
+        }
+        st.records += 1;
+        st.last_record_time = Some(t);
+    }
+    if picture && st.last_picture_time.map(f64::to_bits) != Some(t.to_bits()) {
+        draw_pictures(&s.dir, model, &s.geometry)?;
+        st.last_picture_time = Some(t);
+    }
+    let step = model.steps();
+    let due = record || last || step % case.output.history_every == 0;
+    if due && st.last_history_step != Some(step) {
+        s.history
+            .append(&history_row(model, st, dt))
+            .map_err(out_err)?;
+        st.last_history_step = Some(step);
+    }
+    Ok(())
+}
+
+fn save_checkpoint(
+    s: &mut Sinks,
+    model: &Model,
+    st: &LoopState,
+    wall: Instant,
+) -> Result<(), RunError> {
+    s.history.sync().map_err(out_err)?;
+    let mut run = st.clone();
+    run.wall_before = st.wall_before + wall.elapsed().as_secs_f64();
+    let saved = Saved {
+        run,
+        model: model.checkpoint(),
+    };
+    write_checkpoint(&s.dir.join(files::CHECKPOINT), RUN_STATE_VERSION, &saved).map_err(out_err)
+}
+
+fn make_summary(
+    model: &Model,
+    st: &LoopState,
+    loaded: &LoadedCase,
+    wall: Instant,
+    failure: Option<Failure>,
+) -> Summary {
+    let b = model.budgets();
+    let initial = st.solid0 + st.gas0;
+    let now = b.solid_mass + b.gas_mass + b.gas_outflow + b.solid_outflow;
+    let t = model.time();
+    Summary {
+        verdict: if st.ignition_time.is_some() {
+            Verdict::Go
+        } else {
+            Verdict::NoGo
+        },
+        t_end_s: t,
+        stopped_early: failure.is_some() || !reached(t, loaded.case.end_time),
+        ignition_time_s: st.ignition_time,
+        solid_mass_initial_kg_per_m: st.solid0,
+        solid_mass_final_kg_per_m: b.solid_mass,
+        gas_mass_initial_kg_per_m: st.gas0,
+        gas_mass_final_kg_per_m: b.gas_mass,
+        gas_mass_outflow_kg_per_m: b.gas_outflow,
+        mass_balance_error: if initial > 0.0 {
+            ((now - initial) / initial).abs()
+        } else {
+            0.0
+        },
+        max_gas_temperature_k: st.max_tg,
+        max_solid_temperature_k: st.max_ts,
+        steps: model.steps(),
+        wall_time_s: st.wall_before + wall.elapsed().as_secs_f64(),
+        case_sha256: loaded.sha256.clone(),
+        failure,
+    }
+}
+
+/// Ends a run after an incurable step failure: diagnostic, final record of the last good
+/// state, summary with `failure`.
+#[allow(clippy::too_many_arguments)]
+fn fail(
+    model: &Model,
+    st: &mut LoopState,
+    sinks: Option<&mut Sinks>,
+    loaded: &LoadedCase,
+    e: StepError,
+    dt: f64,
+    tries: u32,
+    wall: Instant,
+) -> RunError {
+    let nx = model.grid().nx();
+    let ij = |c: usize| Some([c % nx, c / nx]);
+    let (cell, quantity, value) = match &e {
+        StepError::BadTimeStep { dt } => (None, "time_step".to_owned(), *dt),
+        StepError::OutOfRange {
+            cell,
+            quantity,
+            value,
+            ..
+        } => (ij(*cell), quantity_name(*quantity), *value),
+        StepError::OuterIterations { cell, value, .. } => {
+            (ij(*cell), "volume_residual".to_owned(), *value)
+        }
+        StepError::LinearSolver { .. } => (None, "linear_solver".to_owned(), f64::NAN),
+        StepError::Exchange { cell, .. } => (ij(*cell), "exchange".to_owned(), f64::NAN),
+    };
+    let failure = Failure {
+        time_s: model.time(),
+        step: model.steps(),
+        cell,
+        quantity,
+        value,
+        message: format!(
+            "{e}; step rejected {} times, the last with Δt = {dt:e} s",
+            tries + 1
+        ),
+    };
+    let summary = make_summary(model, st, loaded, wall, Some(failure));
+    if let Some(s) = sinks {
+        let t = model.time();
+        if st.last_record_time.map(f64::to_bits) != Some(t.to_bits()) {
+            let _ = s.fields.write(&field_snapshot(model, s.geometry));
+            if let Some(p) = s.particles.as_mut() {
+                let _ = p.write(&particle_snapshot(model));
+            }
+        }
+        let _ = s.history.append(&history_row(model, st, dt));
+        let _ = s.history.sync();
+        if let Err(e) = write_summary(&s.dir.join(files::SUMMARY), &summary) {
+            return out_err(e);
+        }
+    }
+    RunError::Numerical {
+        summary: Box::new(summary),
+    }
+}
+
+fn quantity_name(q: ignis_solver::Quantity) -> String {
+    use ignis_solver::Quantity as Q;
+    match q {
+        Q::Pressure => "pressure",
+        Q::GasFraction => "theta_g",
+        Q::GasMass => "gas_mass",
+        Q::GasTemperature => "temperature_gas",
+        Q::VolumeResidual => "volume_residual",
+    }
+    .to_owned()
+}
+
+// ---------------------------------------------------------------------------------------------
+// check
+// ---------------------------------------------------------------------------------------------
+
+/// `ignis check`: a one-paragraph description of a valid case (what would be run).
+pub fn describe(loaded: &LoadedCase) -> String {
+    let c = &loaded.case;
+    let g = &c.grid;
+    let cells = c.initial_cells();
+    let solid_cells = cells.iter().filter(|s| s.theta_g < 1.0).count();
+    format!(
+        "{}: ok — {}{} × {} cells over {} m × {} m, {} cells with solid ({} particles per cell), \
+         {} hot spot(s), end at {} s, a field record every {} s",
+        loaded.file,
+        if c.title.is_empty() {
+            String::new()
+        } else {
+            format!("\"{}\": ", c.title)
+        },
+        g.nx,
+        g.ny,
+        g.lx,
+        g.ly,
+        solid_cells,
+        c.numerics.particles_per_cell * c.numerics.particles_per_cell,
+        c.hot_spots.len(),
+        c.end_time,
+        c.output.interval
+    )
+}
