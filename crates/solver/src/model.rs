@@ -138,7 +138,10 @@ impl CellView {
     }
 }
 
-/// Everything needed to continue a run bit for bit.
+/// Everything needed to continue a run bit for bit: restore with
+/// [`Model::from_checkpoint`] on the same grid, boundaries, material and parameters.
+/// Any serde format that round-trips `f64` exactly will do (e.g. serde_json with its
+/// `float_roundtrip` feature — without it, JSON parsing may change the last bit).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Checkpoint {
     /// Model time, s.
@@ -1577,6 +1580,22 @@ impl Model {
                 p.viscous_number * h * h * rho_min / self.material.mu_gas,
                 DtLimit::Viscous,
             );
+        }
+        // The solid viscous stress (6) is explicit on the particles: the same diffusion
+        // number on ν_s = (μ2 + 2μ)/ρs (a hot spot on a fine grid hits this before the
+        // elastic CFL: at Δx = 76 µm, 1.4e-9 s against 1.0e-8 s).
+        let mu_s = self.material.bulk_viscosity + 2.0 * self.material.shear_viscosity;
+        if elastic.is_some() && mu_s > 0.0 {
+            let rho_s = self
+                .view
+                .density_solid
+                .iter()
+                .zip(&self.view.solid_mass)
+                .filter(|(_, &ms)| ms > 0.0)
+                .fold(f64::INFINITY, |a, (&r, _)| a.min(r));
+            if rho_s.is_finite() {
+                consider(p.viscous_number * h * h * rho_s / mu_s, DtLimit::Viscous);
+            }
         }
         if burn_frac > 0.0 {
             consider(dt * p.max_burn_fraction / burn_frac, DtLimit::BurnFraction);

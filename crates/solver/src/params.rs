@@ -69,7 +69,8 @@ pub struct Params {
     pub cfl_elastic: f64,
     /// Advective CFL number: `Δt ≤ cfl_advective · min(Δx, Δy) / max |u|`. Default 0.5.
     pub cfl_advective: f64,
-    /// Explicit gas-viscosity bound: `Δt ≤ viscous_number · min(Δx, Δy)² ρg / μg`.
+    /// Explicit viscosity bound, for the gas `Δt ≤ viscous_number · min(Δx, Δy)² ρg / μg`
+    /// and for the solid `Δt ≤ viscous_number · min(Δx, Δy)² ρs / (μ2 + 2μ)`.
     /// Default 0.2.
     pub viscous_number: f64,
     /// Largest burnt fraction of a cell's solid per step. Default 0.05.
@@ -219,7 +220,7 @@ pub enum DtLimit {
     ElasticCfl,
     /// Advective CFL `Δx/|u|`.
     AdvectiveCfl,
-    /// Explicit gas viscosity.
+    /// Explicit gas or solid viscosity.
     Viscous,
     /// Burnt fraction per step.
     BurnFraction,

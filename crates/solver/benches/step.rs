@@ -1,0 +1,149 @@
+//! One coupled step of ignis-solver on the paper's hot-spot box (PBX 9501 at
+//! 50.33 MPa, 300 K, θg = 5 %, pressure sides, 2 × 2 particles per cell) at 21², 84²
+//! and 336² cells, and the pressure solve alone (direct Cholesky vs CG).
+//!
+//! `cargo bench -p ignis-solver --bench step`; set `IGNIS_STAGES=1` to also print the
+//! share of each stage (from the solver's own stage timers).
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use ignis_grid::{Boundaries, BoundaryCondition, Grid};
+use ignis_laws::PBX9501;
+use ignis_pic::{CellSeed, Particles};
+use ignis_solver::pressure::PressureSystem;
+use ignis_solver::{GasState, LinearSolver, Model, Params};
+
+fn model(n: usize, params: Params) -> (Model, f64) {
+    let m = PBX9501;
+    let l = 0.0254;
+    let grid = Grid::new(n, n, l, l, [0.0, 0.0]).unwrap();
+    let (p, t, theta_g) = (50.33e6, 300.0, 0.05);
+    let rho_s = m.solid_density(p, t);
+    let particles = Particles::seed(&grid, 2, |_| {
+        Some(CellSeed {
+            density: rho_s,
+            solid_fraction: 1.0 - theta_g,
+            temperature: t,
+            velocity: [0.0; 2],
+        })
+    })
+    .unwrap();
+    let gas = GasState::uniform(&grid, &m, theta_g, p, t, [0.0; 2]);
+    let b = Boundaries::all(BoundaryCondition::Pressure {
+        pressure: p,
+        temperature: t,
+    });
+    let mut model = Model::new(grid, b, m, params, gas, particles).unwrap();
+    // A hot spot in the centre cell so that exchange and reaction do real work.
+    let mut q = vec![0.0; grid.n_cells()];
+    q[grid.cell(n / 2, n / 2)] = 5e12;
+    model.set_heat_sources(&q, &q);
+    // Follow the model's own Δt control for a few steps (elastic CFL, or the solid
+    // viscous limit on the finest grid), then bench at that Δt.
+    let mut dt = 0.4 * grid.dx() / 2960.0;
+    for _ in 0..10 {
+        dt = dt.min(model.step(dt).unwrap().dt_next);
+    }
+    (model, dt)
+}
+
+/// Prints the share of each stage (the solver's own stage timers).
+fn stages(sizes: &[usize]) {
+    for &n in sizes {
+        let params = Params {
+            stage_timers: true,
+            ..Params::default()
+        };
+        let (mut m, dt) = model(n, params);
+        let steps = if n > 100 { 10 } else { 200 };
+        let mut acc = [0.0f64; 7];
+        let mut outer = 0;
+        for _ in 0..steps {
+            let info = m.step(dt).unwrap();
+            outer += info.outer_iterations;
+            let s = info.stage_seconds;
+            for (a, v) in acc.iter_mut().zip([
+                s.particles_to_grid,
+                s.exchange,
+                s.drag,
+                s.pressure_assembly,
+                s.pressure_solve,
+                s.transport,
+                s.grid_to_particles,
+            ]) {
+                *a += v;
+            }
+        }
+        let total: f64 = acc.iter().sum();
+        let names = [
+            "p2g",
+            "exchange",
+            "forces+drag",
+            "pressure assembly",
+            "pressure solve",
+            "transport",
+            "g2p",
+        ];
+        print!(
+            "stages {n}x{n} ({:.1} us/step, {:.2} outer iterations/step):",
+            1e6 * total / steps as f64,
+            outer as f64 / steps as f64
+        );
+        for (name, a) in names.iter().zip(acc) {
+            print!(" {name} {:.1}%", 100.0 * a / total);
+        }
+        println!();
+    }
+}
+
+fn bench_step(c: &mut Criterion) {
+    if std::env::var_os("IGNIS_STAGES").is_some() {
+        stages(&[21, 84, 336]);
+    }
+    let mut g = c.benchmark_group("step");
+    g.sample_size(10);
+    for n in [21usize, 84, 336] {
+        let (mut m, dt) = model(n, Params::default());
+        g.bench_with_input(
+            BenchmarkId::from_parameter(format!("{n}x{n}")),
+            &n,
+            |b, _| b.iter(|| m.step(dt).unwrap()),
+        );
+    }
+    g.finish();
+}
+
+fn bench_pressure(c: &mut Criterion) {
+    let mut g = c.benchmark_group("pressure_solve");
+    for n in [21usize, 84, 336] {
+        // Coefficients of the 21² hot-spot box at the elastic-CFL step: diagonal
+        // V Σ θk κk ≈ 1e-6 m² × 0.05 / (1.29 × 50 MPa), faces Δt² θ/ρ ≈ 1e-18 m² per Pa.
+        let mut s = PressureSystem::new(n, n);
+        let h = 0.0254 / n as f64;
+        let dt = 0.4 * h / 2960.0;
+        for (c, d) in s.diag.iter_mut().enumerate() {
+            *d = h * h * 0.05 / (1.29 * 50.33e6) * (1.0 + 1e-3 * (c % 7) as f64);
+        }
+        for a in s.ax.iter_mut().chain(s.ay.iter_mut()) {
+            *a = dt * dt * 0.05 / 490.0;
+        }
+        let rhs0: Vec<f64> = (0..n * n)
+            .map(|c| 1e-12 * ((c * 7919) % 13) as f64)
+            .collect();
+        let mut rhs = rhs0.clone();
+        for (name, method) in [
+            ("direct", LinearSolver::Direct),
+            ("cg", LinearSolver::ConjugateGradient),
+        ] {
+            g.bench_with_input(BenchmarkId::new(name, format!("{n}x{n}")), &n, |b, _| {
+                b.iter(|| {
+                    rhs.copy_from_slice(&rhs0);
+                    s.solve(&mut rhs, method, 1e-12, 1000).unwrap()
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_step, bench_pressure);
+criterion_main!(benches);
