@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use crate::particles::Particles;
+use crate::particles::{ColumnsMut, Particles};
 use crate::scatter::{chunk_range, BLOCK, CHUNK};
 use crate::shape::ShapeFunction;
 use crate::transfer::{cell_bounds, CellSums, Transfer};
@@ -64,51 +64,60 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
         {
             let p = particles.columns();
             let p = &p;
-            scatter.prepare(n.div_ceil(CHUNK), |c| {
+            scatter.prepare(n.div_ceil(CHUNK), nc, |c| {
                 let (lo, hi) = cell_bounds(&g, p, chunk_range(c, n));
                 (lo, hi, 0)
             });
         }
-        let deleted: usize = scatter
-            .windows()
-            .zip(particles.par_chunks_mut(CHUNK))
-            .enumerate()
-            .map(|(c, ((lo, win), ch))| {
-                let start = c * CHUNK;
-                let mut deleted = 0;
-                for k in 0..ch.x.len() {
-                    let cell = g.cell_of(ch.x[k], ch.y[k]);
-                    let r = match rate {
-                        BurnRate::Uniform(r) => r,
-                        BurnRate::PerCell(r) => r[cell],
-                        BurnRate::PerParticle(r) => r[start + k],
-                    };
-                    debug_assert!(r >= 0.0, "burn rate must be >= 0, got {r}");
-                    let m = ch.mass[k];
-                    let f = (-r * dt).exp();
-                    let mut m_new = m * f;
-                    let mut v_new = ch.volume[k] * f;
-                    if m_new < spent * ch.mass0[k] {
-                        m_new = 0.0;
-                        v_new = 0.0;
-                        deleted += 1;
-                    }
-                    let dm = m - m_new;
-                    if dm != 0.0 {
-                        let (ux, uy) = (ch.vx[k], ch.vy[k]);
-                        let e = &mut win[cell - lo];
-                        e[0] += dm;
-                        e[1] += dm * ux;
-                        e[2] += dm * uy;
-                        e[3] += dm * ch.temperature[k];
-                        e[4] += 0.5 * dm * (ux * ux + uy * uy);
-                    }
-                    ch.mass[k] = m_new;
-                    ch.volume[k] = v_new;
+        let kernel = |c: usize, lo: usize, win: &mut [[f64; 5]], ch: ColumnsMut<'_>| -> usize {
+            let start = c * CHUNK;
+            let mut deleted = 0;
+            for k in 0..ch.x.len() {
+                let cell = g.cell_of(ch.x[k], ch.y[k]);
+                let r = match rate {
+                    BurnRate::Uniform(r) => r,
+                    BurnRate::PerCell(r) => r[cell],
+                    BurnRate::PerParticle(r) => r[start + k],
+                };
+                debug_assert!(r >= 0.0, "burn rate must be >= 0, got {r}");
+                let m = ch.mass[k];
+                let f = (-r * dt).exp();
+                let mut m_new = m * f;
+                let mut v_new = ch.volume[k] * f;
+                if m_new < spent * ch.mass0[k] {
+                    m_new = 0.0;
+                    v_new = 0.0;
+                    deleted += 1;
                 }
-                deleted
-            })
-            .sum();
+                let dm = m - m_new;
+                if dm != 0.0 {
+                    let (ux, uy) = (ch.vx[k], ch.vy[k]);
+                    let e = &mut win[cell - lo];
+                    e[0] += dm;
+                    e[1] += dm * ux;
+                    e[2] += dm * uy;
+                    e[3] += dm * ch.temperature[k];
+                    e[4] += 0.5 * dm * (ux * ux + uy * uy);
+                }
+                ch.mass[k] = m_new;
+                ch.volume[k] = v_new;
+            }
+            deleted
+        };
+        let deleted: usize = if scatter.is_single() {
+            let (lo, win) = scatter.single_window();
+            let mut cols = particles.columns_mut();
+            (0..n.div_ceil(CHUNK))
+                .map(|c| kernel(c, lo, win, cols.range(chunk_range(c, n))))
+                .sum()
+        } else {
+            scatter
+                .windows()
+                .zip(particles.par_chunks_mut(CHUNK))
+                .enumerate()
+                .map(|(c, ((lo, win), ch))| kernel(c, lo, win, ch))
+                .sum()
+        };
         let (_, scatter) = self.cell_scatter();
         let scatter = &*scatter;
         (

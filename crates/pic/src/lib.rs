@@ -12,7 +12,7 @@
 //! # Main types
 //! | type | what |
 //! |---|---|
-//! | [`Particles`] | struct of arrays, one `Vec<f64>` per quantity; serde for checkpoints |
+//! | [`Particles`] | struct of arrays (columns `x, y, vx, vy, mass, mass0, volume, volume0, temperature, tau_xx, tau_xy, tau_yy, strain_rate_xx/_xy/_yy`), read with `p.x()`, write with `p.x_mut()`, several at once with [`Particles::columns`] / [`Particles::columns_mut`]; serde for checkpoints |
 //! | [`CellSeed`], [`Particles::seed`], [`Particles::seed_rect`] | n × n particles per cell |
 //! | [`ShapeFunction`], [`Bilinear`], [`Stencil`] | tensor-product shape functions, exact gradients |
 //! | [`SolidParams`] | G, Y, μ2, μ of (6), (22), (23) |

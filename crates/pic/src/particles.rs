@@ -116,6 +116,32 @@ columns_struct!(
     ColumnsMut, &'a mut
 );
 
+impl ColumnsMut<'_> {
+    /// The particles `r` of every array (a reborrow).
+    ///
+    /// # Panics
+    /// If `r` reaches past the end.
+    pub fn range(&mut self, r: std::ops::Range<usize>) -> ColumnsMut<'_> {
+        ColumnsMut {
+            x: &mut self.x[r.clone()],
+            y: &mut self.y[r.clone()],
+            vx: &mut self.vx[r.clone()],
+            vy: &mut self.vy[r.clone()],
+            mass: &mut self.mass[r.clone()],
+            mass0: &mut self.mass0[r.clone()],
+            volume: &mut self.volume[r.clone()],
+            volume0: &mut self.volume0[r.clone()],
+            temperature: &mut self.temperature[r.clone()],
+            tau_xx: &mut self.tau_xx[r.clone()],
+            tau_xy: &mut self.tau_xy[r.clone()],
+            tau_yy: &mut self.tau_yy[r.clone()],
+            strain_rate_xx: &mut self.strain_rate_xx[r.clone()],
+            strain_rate_xy: &mut self.strain_rate_xy[r.clone()],
+            strain_rate_yy: &mut self.strain_rate_yy[r],
+        }
+    }
+}
+
 macro_rules! accessors {
     ($($idx:literal $get:ident $get_mut:ident),+ $(,)?) => {
         impl Particles {

@@ -29,6 +29,8 @@ pub(crate) struct Scatter<const W: usize> {
     lo: Vec<usize>,
     span: Vec<usize>,
     window: usize,
+    /// All chunks share one window, filled sequentially (see `prepare`).
+    single: bool,
     pool: Vec<[f64; W]>,
 }
 
@@ -36,9 +38,16 @@ impl<const W: usize> Scatter<W> {
     /// Sets up `n_chunks` windows; `bounds(c)` gives chunk `c`'s entity range `lo..hi`
     /// and a count to tally; returns the sum of the counts (integer: exact in any
     /// order). Grows the pool only if the largest window exceeds every earlier one.
+    ///
+    /// If the windows would need more than `4 n_entities + 65536` slots (particles far
+    /// out of cell order, e.g. a caller's random layout before the first sort), all
+    /// chunks share one window over their common range instead and are scattered
+    /// sequentially in chunk order ([`Scatter::is_single`]): deterministic too (the
+    /// choice depends only on the particles), just not parallel, and bounded in memory.
     pub fn prepare(
         &mut self,
         n_chunks: usize,
+        n_entities: usize,
         bounds: impl Fn(usize) -> (usize, usize, usize) + Sync,
     ) -> usize {
         self.lo.resize(n_chunks, 0);
@@ -56,14 +65,56 @@ impl<const W: usize> Scatter<W> {
             })
             .sum();
         self.window = self.span.iter().copied().max().unwrap_or(0).max(1);
-        let need = n_chunks * self.window;
+        self.single = n_chunks > 1 && n_chunks * self.window > 4 * n_entities + 65536;
+        if self.single {
+            let lo = self.lo.iter().copied().min().unwrap_or(0);
+            let hi = (0..n_chunks)
+                .map(|c| self.lo[c] + self.span[c])
+                .max()
+                .unwrap_or(0);
+            self.lo.truncate(1);
+            self.span.truncate(1);
+            self.lo[0] = lo;
+            self.span[0] = hi - lo;
+            self.window = (hi - lo).max(1);
+        }
+        let need = self.lo.len() * self.window;
         if self.pool.len() < need {
             self.pool.resize(need, [0.0; W]);
         }
         tally
     }
 
-    /// The zeroed window of every chunk, with the entity index of its first slot.
+    /// Whether `prepare` chose the single shared window.
+    pub fn is_single(&self) -> bool {
+        self.single
+    }
+
+    /// In single mode: the one zeroed window and the entity index of its first slot.
+    pub fn single_window(&mut self) -> (usize, &mut [[f64; W]]) {
+        debug_assert!(self.single);
+        let win = &mut self.pool[..self.span[0]];
+        win.fill([0.0; W]);
+        (self.lo[0], win)
+    }
+
+    /// Runs `deposit(chunk, lo, window)` for every chunk: in parallel on private
+    /// windows, or in chunk order on the shared one in single mode.
+    pub fn run(&mut self, n_chunks: usize, deposit: impl Fn(usize, usize, &mut [[f64; W]]) + Sync) {
+        if self.single {
+            let (lo, win) = self.single_window();
+            for c in 0..n_chunks {
+                deposit(c, lo, win);
+            }
+        } else {
+            self.windows()
+                .enumerate()
+                .for_each(|(c, (lo, win))| deposit(c, lo, win));
+        }
+    }
+
+    /// The zeroed window of every chunk, with the entity index of its first slot
+    /// (not in single mode).
     pub fn windows(&mut self) -> impl IndexedParallelIterator<Item = (usize, &mut [[f64; W]])> {
         let n = self.lo.len();
         let w = self.window;
@@ -110,7 +161,8 @@ mod tests {
         let mut s = Scatter::<1>::default();
         // Three chunks over 10 entities, overlapping.
         let ranges = [(0usize, 4usize), (3, 8), (7, 10)];
-        s.prepare(3, |c| (ranges[c].0, ranges[c].1, 0));
+        s.prepare(3, 10, |c| (ranges[c].0, ranges[c].1, 0));
+        assert!(!s.is_single());
         s.windows().enumerate().for_each(|(c, (lo, win))| {
             assert_eq!(lo, ranges[c].0);
             for (k, v) in win.iter_mut().enumerate() {
@@ -137,5 +189,26 @@ mod tests {
         let mut part = [[0.0; 1]; 3];
         s.gather_block(6, &mut part);
         assert_eq!(part.map(|v| v[0]), [106.0, 314.0, 208.0]);
+    }
+
+    #[test]
+    fn far_apart_chunks_share_one_window() {
+        let mut s = Scatter::<1>::default();
+        // Every chunk spans the whole 100 000-entity range: 20 windows would not fit the
+        // budget, so one shared window is used, filled in chunk order.
+        let n = 100_000;
+        s.prepare(20, n, |c| (c, n - c, 0));
+        assert!(s.is_single());
+        s.run(20, |c, lo, win| {
+            win[c - lo][0] += c as f64;
+            win[n - 1 - c - lo][0] += 1.0;
+        });
+        let mut acc = vec![[0.0; 1]; n];
+        s.gather_block(0, &mut acc);
+        for c in 0..20 {
+            assert_eq!(acc[c][0], c as f64);
+            assert_eq!(acc[n - 1 - c][0], 1.0);
+        }
+        assert_eq!(acc.iter().map(|v| v[0]).sum::<f64>(), 190.0 + 20.0);
     }
 }

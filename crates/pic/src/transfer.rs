@@ -272,8 +272,9 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
     /// momentum, m·T and volume (to round-off); by `Σ_g ∇S_pg = 0`, `Σ_g force = 0`.
     ///
     /// # Panics
-    /// If `nodes` was made for another grid, or a particle lies outside the grid's
-    /// stencil range (NaN positions).
+    /// If `nodes` was made for another grid. (A particle outside the domain is not an
+    /// error: its stencil is the nearest boundary cell's, extrapolated; a NaN position
+    /// gives NaN nodal values in that cell, for the caller's NaN check to catch.)
     pub fn particles_to_grid(&mut self, particles: &Particles, nodes: &mut NodeFields) {
         let nn = self.grid.n_nodes();
         assert_eq!(nodes.mass.len(), nn, "NodeFields of another grid");
@@ -285,7 +286,7 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
         let (x, y) = (pc.x, pc.y);
         // Window bounds, and the number of particles out of cell order (for the sort
         // decision of the next grid_to_particles).
-        let disorder = self.nodes.prepare(n_chunks, |c| {
+        let disorder = self.nodes.prepare(n_chunks, nn, |c| {
             let mut lo = usize::MAX;
             let mut hi = 0;
             let mut prev = 0;
@@ -302,7 +303,7 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
         self.sort_pending = disorder as f64 > self.params.sort_threshold * n as f64;
         let solid = self.solid;
         let visc = solid.bulk_viscosity != 0.0 || solid.shear_viscosity != 0.0;
-        self.nodes.windows().enumerate().for_each(|(c, (lo, win))| {
+        self.nodes.run(n_chunks, |c, lo, win| {
             let r = chunk_range(c, n);
             if visc {
                 p2g_chunk::<S, K, true>(&shape, &g, &solid, &pc, r, lo, win);
@@ -423,11 +424,12 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
         let g = self.geo;
         let p = particles.columns();
         let p = &p;
-        self.cells.prepare(n.div_ceil(CHUNK), |c| {
+        let nc = self.grid.n_cells();
+        self.cells.prepare(n.div_ceil(CHUNK), nc, |c| {
             let (lo, hi) = cell_bounds(&g, p, chunk_range(c, n));
             (lo, hi, 0)
         });
-        self.cells.windows().enumerate().for_each(|(c, (lo, win))| {
+        self.cells.run(n.div_ceil(CHUNK), |c, lo, win| {
             for k in chunk_range(c, n) {
                 let e = &mut win[g.cell_of(p.x[k], p.y[k]) - lo];
                 let m = p.mass[k];
@@ -690,9 +692,9 @@ fn p2g_chunk<S: ShapeFunction<K>, const K: usize, const VISC: bool>(
             );
             s = [s[0] + e[0], s[1] + e[1], s[2] + e[2]];
         }
-        // Lane layout chosen so that the compiler can pair lanes into SIMD operations:
-        // weights multiply lanes 0..6, the stress rows (x-row, y-row) lanes 6..8.
-        let q = [m, mux, muy, mt, v, 0.0];
+        // Slot lanes: the weight multiplies lanes 0..5, the stress rows (x-row, y-row)
+        // give lanes 6..8; lane 5 is padding (never touched).
+        let q = [m, mux, muy, mt, v];
         let sx = [-v * s[0], -v * s[1]];
         let sy = [-v * s[1], -v * s[2]];
         let base = st.base[0] + row * st.base[1] - lo;
@@ -704,7 +706,7 @@ fn p2g_chunk<S: ShapeFunction<K>, const K: usize, const VISC: bool>(
                 let dx = st.gx[a] * wyb;
                 let dy = st.wx[a] * gyb;
                 let e = &mut slots[a];
-                for i in 0..6 {
+                for i in 0..5 {
                     e[i] += q[i] * w;
                 }
                 for i in 0..2 {

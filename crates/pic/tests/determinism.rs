@@ -144,3 +144,62 @@ fn identical_bits_for_one_two_and_three_threads() {
         );
     }
 }
+
+/// Particles in random order on a large grid: every chunk touches the whole grid, so
+/// the scatters fall back to one shared window filled in chunk order (bounded memory).
+/// Still deterministic across thread counts, still conservative, and the first
+/// grid_to_particles re-sorts them.
+#[test]
+fn shuffled_layout_on_large_grid() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let grid = Grid::new(300, 300, 0.3, 0.3, [0.0, 0.0]).unwrap();
+            let mut rng = Rng(2024);
+            let mut p = random_particles(&grid, 10 * CHUNK, &mut rng);
+            let mut tr = Transfer::new(
+                &grid,
+                &walls(),
+                SolidParams::default(),
+                TransferParams::default(),
+            )
+            .unwrap();
+            let mut nodes = NodeFields::new(&grid);
+            let mut gas = CellSums::new(&grid);
+            let before = p.totals();
+            tr.particles_to_grid(&p, &mut nodes);
+            let node_mass: f64 = nodes.mass.iter().sum();
+            assert!((node_mass - before.mass).abs() < 1e-12 * before.mass);
+            let ux = nodes.velocity_x.to_vec();
+            let uy = nodes.velocity_y.to_vec();
+            tr.burn(&mut p, BurnRate::Uniform(100.0), 1e-4, &mut gas);
+            let info = tr.grid_to_particles(
+                &mut p,
+                &nodes,
+                &NodeUpdate {
+                    velocity_x: &ux,
+                    velocity_y: &uy,
+                    temperature: None,
+                },
+                1e-6,
+                &mut gas,
+            );
+            assert!(info.sorted);
+            tr.particles_to_grid(&p, &mut nodes);
+            let mut bits: Vec<u64> = nodes
+                .mass
+                .iter()
+                .chain(nodes.force_x.iter())
+                .map(|v| v.to_bits())
+                .collect();
+            bits.extend(gas.mass.iter().map(|v| v.to_bits()));
+            bits.extend(particle_bits(&p));
+            bits
+        })
+    };
+    let one = run(1);
+    assert!(one == run(2), "2 threads differ from 1");
+}
