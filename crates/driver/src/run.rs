@@ -192,13 +192,20 @@ pub fn load_case_str<S: AsRef<str>>(
         case,
         sha256,
     };
-    // Problems only the model set-up can see (none are expected after validation).
-    build_model(&loaded.case).map_err(|message| InputError {
-        file: file.to_owned(),
+    Ok(loaded)
+}
+
+/// Builds the model of a loaded case once (seeding the particles) to find problems only the
+/// set-up can see; `ignis check` calls it. [`execute`] does the same before writing anything.
+///
+/// # Errors
+/// The set-up problem as an [`InputError`] without position.
+pub fn check_model(loaded: &LoadedCase) -> Result<(), InputError> {
+    build_model(&loaded.case).map(drop).map_err(|message| InputError {
+        file: loaded.file.clone(),
         position: None,
         message,
-    })?;
-    Ok(loaded)
+    })
 }
 
 fn strip_indices(path: &str) -> String {
@@ -1012,9 +1019,9 @@ fn run_loop(
         st.limiter = format!("{:?}", info.limit);
         st.max_tg = st.max_tg.max(max_of(&model.gas().temperature));
         st.max_ts = st.max_ts.max(max_solid_temperature(&model));
-        // Solid that left through open sides has not burnt: it does not count (A11).
-        let b = model.budgets();
-        let solid = b.solid_mass + b.solid_outflow;
+        // A11: the solid mass in the domain (solid pushed out through open sides counts as
+        // gone, like burnt solid; see docs/model.md).
+        let solid = model.budgets().solid_mass;
         if st.ignition_time.is_none()
             && st.solid0 > 0.0
             && solid < case.verdict.solid_fraction * st.solid0
@@ -1228,7 +1235,7 @@ fn events(
         st.last_picture_time = Some(t);
     }
     let step = model.steps();
-    let due = record || last || step % case.output.history_every == 0;
+    let due = record || last || step.is_multiple_of(case.output.history_every);
     if due && st.last_history_step != Some(step) {
         s.history
             .append(&history_row(model, st, dt))

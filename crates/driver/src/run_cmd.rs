@@ -4,7 +4,7 @@
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
-use crate::run::{describe, execute, load_case, RunError, RunOptions};
+use crate::run::{check_model, describe, execute, load_case, RunError, RunOptions};
 
 /// `ignis run CASE --out DIR [--set k=v]... [--resume] [--force] [--quiet]`.
 #[derive(Debug, Clone, clap::Args)]
@@ -85,6 +85,7 @@ pub fn run(args: &RunArgs) -> Result<(), RunError> {
 /// The input error (exit 2).
 pub fn check(args: &CheckArgs) -> Result<(), RunError> {
     let loaded = load_case(&args.case, &args.set)?;
+    check_model(&loaded)?;
     println!("{}", describe(&loaded));
     Ok(())
 }

@@ -1,0 +1,326 @@
+//! End-to-end tests of `ignis run` / `ignis check` and of the library API `ignis::run`
+//! (issue 5, items 1–7): bundled cases pass `check`; a coarse hot spot far above Tc is GO
+//! and far below is NO_GO; mass balance; netCDF read back with the expected record count;
+//! a SIGKILLed run leaves readable files; resume equals an uninterrupted run bit for bit;
+//! resuming a finished run is a no-op.
+//!
+//! The coarse hot-spot case is `cases/hotspot-2pct.ron` on 7 × 7 cells (3.6 mm cells, the hot
+//! spot the centre cell (3, 3)). Its GO/NO-GO boundary with the present solver lies between
+//! 1500 K (NO_GO) and 2000 K (GO) (measured with the release build, see the report of the
+//! driver); "far above" is 2500 K and "far below" 400 K.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use ignis::output::summary::{read_summary, Summary, Verdict, SUMMARY_KEYS};
+use ignis::output::CELL_VARIABLES;
+use ignis::run::{execute, load_case, RunOptions};
+use netcdf3::FileReader;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn hotspot() -> PathBuf {
+    root().join("cases/hotspot-2pct.ron")
+}
+
+fn coarse(t_hot: f64) -> Vec<String> {
+    vec![
+        "grid.nx=7".into(),
+        "grid.ny=7".into(),
+        "hot_spots.region=Cell(i: 3, j: 3)".into(),
+        format!("hot_spots.temperature={t_hot}"),
+        "output.pictures=[0.0001]".into(),
+    ]
+}
+
+fn ignis() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ignis"))
+}
+
+fn run_cli(case: &Path, out: &Path, sets: &[String], extra: &[&str]) -> std::process::Output {
+    let mut c = ignis();
+    c.arg("run").arg(case).arg("--out").arg(out).arg("--quiet");
+    for s in sets {
+        c.arg("--set").arg(s);
+    }
+    c.args(extra);
+    c.output().expect("spawn ignis")
+}
+
+fn numrecs(path: &Path) -> usize {
+    FileReader::open(path)
+        .map(|r| r.data_set().num_records().unwrap_or(0))
+        .unwrap_or(0)
+}
+
+/// Every cell variable of every record, as bit patterns.
+fn fields_bits(path: &Path) -> Vec<(String, Vec<u64>)> {
+    let mut r = FileReader::open(path).expect("open fields.nc");
+    let mut out = vec![(
+        "time".to_owned(),
+        r.read_var_f64("time").unwrap().iter().map(|v| v.to_bits()).collect(),
+    )];
+    for v in CELL_VARIABLES.iter() {
+        let data = r.read_var_f64(&v.name).unwrap();
+        out.push((v.name.to_string(), data.iter().map(|x| x.to_bits()).collect()));
+    }
+    out
+}
+
+/// Every variable of a netCDF file (fill values are ordinary numbers, so `==` is exact
+/// except for NaN, which no variable holds here).
+fn all_vars(path: &Path) -> Vec<(String, netcdf3::DataVector)> {
+    let mut r = FileReader::open(path).expect("open");
+    let names = r.data_set().get_var_names();
+    names
+        .into_iter()
+        .map(|n| {
+            let v = r.read_var(&n).unwrap();
+            (n, v)
+        })
+        .collect()
+}
+
+fn without_wall_time(mut s: Summary) -> Summary {
+    s.wall_time_s = 0.0;
+    s
+}
+
+#[test]
+fn every_bundled_case_passes_check() {
+    let mut cases: Vec<PathBuf> = Vec::new();
+    for dir in ["cases", "cases/verification"] {
+        for e in fs::read_dir(root().join(dir)).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "ron") {
+                cases.push(p);
+            }
+        }
+    }
+    cases.sort();
+    let names: Vec<String> = cases
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    for want in [
+        "hotspot-2pct.ron",
+        "hotspot-5pct.ron",
+        "plate-1spot-sliding.ron",
+        "plate-2spot-sliding.ron",
+        "plate-1spot-still.ron",
+        "plate-2spot-still.ron",
+        "shock-tube.ron",
+        "vibrating-bar.ron",
+        "stokes-wall.ron",
+        "thermal-explosion.ron",
+    ] {
+        assert!(names.iter().any(|n| n == want), "missing bundled case {want}");
+    }
+    for case in &cases {
+        let out = ignis().arg("check").arg(case).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            case.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(String::from_utf8_lossy(&out.stdout).contains(": ok"));
+    }
+}
+
+#[test]
+fn coarse_hot_spot_far_below_tc_is_no_go_with_files_read_back() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("nogo");
+    let o = run_cli(&hotspot(), &out, &coarse(400.0), &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = read_summary(&out.join("summary.json")).unwrap();
+    assert_eq!(s.verdict, Verdict::NoGo);
+    assert!(!s.stopped_early);
+    assert_eq!(s.ignition_time_s, None);
+    assert_eq!(s.t_end_s.to_bits(), 0.01f64.to_bits(), "ends exactly at end_time");
+    assert!(s.mass_balance_error <= 1e-10, "{}", s.mass_balance_error);
+    assert!(s.solid_mass_final_kg_per_m > 0.5 * s.solid_mass_initial_kg_per_m);
+    // Exactly the DESIGN keys.
+    let json: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let keys: Vec<&str> = json.as_object().unwrap().keys().map(String::as_str).collect();
+    let mut want = SUMMARY_KEYS.to_vec();
+    want.sort_unstable();
+    let mut got = keys.clone();
+    got.sort_unstable();
+    assert_eq!(got, want);
+    // Records: t = 0, every 0.5 ms, the last at 10 ms = the final state: 21.
+    let mut r = FileReader::open(out.join("fields.nc")).unwrap();
+    assert_eq!(r.data_set().num_records(), Some(21));
+    let times = r.read_var_f64("time").unwrap();
+    for (k, t) in times.iter().enumerate() {
+        assert!((t - k as f64 * 5e-4).abs() <= 1e-15, "record {k} at {t}");
+    }
+    for v in CELL_VARIABLES.iter() {
+        let d = r.read_var_f64(&v.name).unwrap();
+        assert_eq!(d.len(), 21 * 49);
+        assert!(d.iter().all(|x| x.is_finite()), "{}", v.name);
+    }
+    assert_eq!(numrecs(&out.join("particles.nc")), 21);
+    for f in [
+        "history.csv",
+        "history.png",
+        "case.ron",
+        "overrides.json",
+        "theta_g_0.1000ms.png",
+        "temperature_gas_0.1000ms.png",
+        "particles_0.1000ms.png",
+        "theta_g_10.0000ms.png",
+        "particles_10.0000ms.png",
+    ] {
+        assert!(out.join(f).is_file(), "missing {f}");
+    }
+    assert!(!out.join("checkpoint.bin").exists(), "a finished run keeps no checkpoint");
+}
+
+#[test]
+fn coarse_hot_spot_far_above_tc_is_go_and_stops_early() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("go");
+    let case = load_case(&hotspot(), &coarse(2500.0)).unwrap();
+    let outcome = execute(
+        &case,
+        &RunOptions {
+            out_dir: Some(out.clone()),
+            quiet: true,
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    let s = &outcome.summary;
+    assert_eq!(s.verdict, Verdict::Go);
+    assert!(s.stopped_early);
+    let t_ig = s.ignition_time_s.expect("GO has an ignition time");
+    assert_eq!(t_ig.to_bits(), s.t_end_s.to_bits());
+    assert!(t_ig > 1e-4 && t_ig < 0.01, "{t_ig}");
+    assert!(s.solid_mass_final_kg_per_m < 0.5 * s.solid_mass_initial_kg_per_m);
+    assert!(s.mass_balance_error <= 1e-10, "{}", s.mass_balance_error);
+    assert!(s.max_gas_temperature_k > 1000.0);
+    // The file holds this summary (compared as text: serde_json's parser is not
+    // round-trip exact for every f64).
+    assert_eq!(
+        fs::read_to_string(out.join("summary.json")).unwrap().trim(),
+        s.to_json().unwrap().trim()
+    );
+    // t = 0, each 0.5 ms before ignition, and the final (GO) state.
+    let expected = 1 + (t_ig / 5e-4).floor() as usize + 1;
+    assert_eq!(numrecs(&out.join("fields.nc")), expected);
+    // The same run without files gives the same verdict and state.
+    let quiet = execute(&case, &RunOptions::default()).unwrap();
+    assert_eq!(without_wall_time(quiet.summary), without_wall_time(s.clone()));
+}
+
+#[test]
+fn library_runs_in_parallel_threads_agree_with_a_serial_run() {
+    let case = load_case(&hotspot(), &coarse(400.0))
+        .unwrap()
+        .with_overrides(&["end_time=1e-3"])
+        .unwrap();
+    let serial = execute(&case, &RunOptions::default()).unwrap().summary;
+    let handles: Vec<_> = (0..2)
+        .map(|_| {
+            let c = case.clone();
+            std::thread::spawn(move || execute(&c, &RunOptions::default()).unwrap().summary)
+        })
+        .collect();
+    for h in handles {
+        assert_eq!(without_wall_time(h.join().unwrap()), without_wall_time(serial.clone()));
+    }
+}
+
+/// A run long enough to be killed: 51 records, a checkpoint every 0.5 ms.
+fn killable() -> Vec<String> {
+    let mut s = coarse(400.0);
+    s.push("output.interval=2e-4".into());
+    s.push("output.checkpoint_interval=5e-4".into());
+    s
+}
+
+#[test]
+fn killed_run_leaves_readable_files_and_resume_equals_uninterrupted() {
+    let tmp = tempfile::tempdir().unwrap();
+    let whole = tmp.path().join("whole");
+    let cut = tmp.path().join("cut");
+    let o = run_cli(&hotspot(), &whole, &killable(), &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    // Start the same run and SIGKILL it once a checkpoint beyond t = 0 exists.
+    let mut c = ignis();
+    c.arg("run").arg(hotspot()).arg("--out").arg(&cut).arg("--quiet");
+    for s in killable() {
+        c.arg("--set").arg(s);
+    }
+    let mut child = c.stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
+    let start = Instant::now();
+    loop {
+        if numrecs(&cut.join("fields.nc")) >= 8 {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the run did not write 8 records in time"
+        );
+        assert!(child.try_wait().unwrap().is_none(), "the run finished before it was killed");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    assert!(!cut.join("summary.json").exists());
+    // The files left are readable, every counted record complete.
+    let n = numrecs(&cut.join("fields.nc"));
+    assert!((8..51).contains(&n), "{n} records");
+    let mut r = FileReader::open(cut.join("fields.nc")).unwrap();
+    for v in CELL_VARIABLES.iter() {
+        let d = r.read_var_f64(&v.name).unwrap();
+        assert_eq!(d.len(), n * 49);
+        assert!(d.iter().all(|x| x.is_finite()));
+    }
+    assert!(numrecs(&cut.join("particles.nc")) >= n.min(1));
+    assert!(cut.join("checkpoint.bin").is_file());
+
+    // Resume (the case argument is ignored: the stored case and overrides are used).
+    let o = ignis()
+        .arg("run")
+        .arg(hotspot())
+        .arg("--out")
+        .arg(&cut)
+        .arg("--resume")
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let a = read_summary(&whole.join("summary.json")).unwrap();
+    let b = read_summary(&cut.join("summary.json")).unwrap();
+    assert_eq!(without_wall_time(a), without_wall_time(b));
+    assert_eq!(fields_bits(&whole.join("fields.nc")), fields_bits(&cut.join("fields.nc")));
+    assert_eq!(all_vars(&whole.join("particles.nc")), all_vars(&cut.join("particles.nc")));
+    assert_eq!(
+        fs::read_to_string(whole.join("history.csv")).unwrap(),
+        fs::read_to_string(cut.join("history.csv")).unwrap()
+    );
+
+    // Resuming a finished run is a no-op.
+    let before = fs::read(cut.join("summary.json")).unwrap();
+    let o = ignis()
+        .arg("run")
+        .arg(hotspot())
+        .arg("--out")
+        .arg(&cut)
+        .arg("--resume")
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("finished run"));
+    assert_eq!(before, fs::read(cut.join("summary.json")).unwrap());
+}
