@@ -1,0 +1,269 @@
+//! Robustness of `ignis check` / `ignis run` (issue 5, item 5): every class of bad input is
+//! exit 2 with `FILE:LINE:COL: message` (or the field path and what is allowed) and writes
+//! nothing; a numerical failure is exit 3 with a diagnostic and readable output; the case
+//! parser never panics on mutated case text (proptest).
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use ignis::output::summary::read_summary;
+use ignis::run::load_case_str;
+use netcdf3::FileReader;
+use proptest::prelude::*;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn valid_text() -> String {
+    fs::read_to_string(root().join("cases/hotspot-2pct.ron")).unwrap()
+}
+
+fn ignis() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ignis"))
+}
+
+/// Runs `check` and `run` on `text` (written to a file) with `sets`; both must exit 2 with
+/// `want` in stderr, and `run` must not create its output directory. Returns run's stderr.
+fn rejected(text: &str, sets: &[&str], want: &str) -> String {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = tmp.path().join("case.ron");
+    fs::write(&case, text).unwrap();
+    let out = tmp.path().join("out");
+    let mut check = ignis();
+    check.arg("check").arg(&case);
+    let mut run = ignis();
+    run.arg("run").arg(&case).arg("--out").arg(&out);
+    for s in sets {
+        check.arg("--set").arg(s);
+        run.arg("--set").arg(s);
+    }
+    let mut last = String::new();
+    for (name, mut cmd) in [("check", check), ("run", run)] {
+        let o = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(want), "{name}: expected `{want}` in:\n{err}");
+        assert!(!err.contains("panicked"), "{err}");
+        last = err;
+    }
+    assert!(!out.exists(), "nothing may be written for bad input");
+    last
+}
+
+/// `FILE:LINE:COL: ` at the start of the message, with this line.
+fn assert_position(err: &str, line: usize) {
+    let first = err.lines().next().unwrap();
+    let rest = first.split_once("case.ron:").expect("names the file").1;
+    let mut parts = rest.splitn(3, ':');
+    let l: usize = parts.next().unwrap().parse().expect("line number");
+    let c: usize = parts.next().unwrap().parse().expect("column number");
+    assert_eq!(l, line, "{first}");
+    assert!(c >= 1);
+}
+
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.contains(needle)).unwrap() + 1
+}
+
+#[test]
+fn syntax_error() {
+    let t = valid_text().replace("ly: 0.0254),", "ly: 0.0254,");
+    let err = rejected(&t, &[], "case.ron:");
+    // ron reports where it noticed the problem: at or after the grid line.
+    assert!(err.lines().next().unwrap().split(':').count() >= 4, "{err}");
+}
+
+#[test]
+fn unknown_field() {
+    let t = valid_text().replace("theta_g: 0.02)", "theta_g: 0.02, colour: 3)");
+    let err = rejected(&t, &[], "Unexpected field named `colour`");
+    assert_position(&err, line_of(&t, "colour"));
+}
+
+#[test]
+fn wrong_type() {
+    let t = valid_text().replace("nx: 21", "nx: \"many\"");
+    let err = rejected(&t, &[], "Expected integer");
+    assert_position(&err, line_of(&t, "many"));
+}
+
+#[test]
+fn zero_and_negative_sizes() {
+    let t = valid_text().replace("nx: 21", "nx: 0");
+    let err = rejected(&t, &[], "grid.nx: must be >= 1 cell, got 0");
+    assert_position(&err, line_of(&t, "nx: 0"));
+    let t = valid_text().replace("lx: 0.0254", "lx: -0.0254");
+    rejected(&t, &[], "grid.lx: must be > 0 m, got -0.0254");
+    rejected(&valid_text(), &["grid.ly=0"], "grid.ly: must be > 0 m, got 0");
+}
+
+#[test]
+fn theta_g_outside_the_unit_interval() {
+    for bad in ["0.0", "-0.1", "1.5"] {
+        let t = valid_text().replace("theta_g: 0.02", &format!("theta_g: {bad}"));
+        let err = rejected(&t, &[], "initial.theta_g: must be in (0, 1)");
+        assert_position(&err, line_of(&t, "theta_g"));
+    }
+    rejected(&valid_text(), &["initial.theta_g=2"], "initial.theta_g: must be in (0, 1)");
+}
+
+#[test]
+fn temperatures_not_positive() {
+    let t = valid_text().replace("temperature: 300.0, theta_g", "temperature: 0.0, theta_g");
+    rejected(&t, &[], "initial.temperature: must be > 0 K, got 0");
+    rejected(
+        &valid_text(),
+        &["hot_spots.temperature=-650"],
+        "hot_spots[0].temperature: must be > 0 K, got -650",
+    );
+    rejected(&valid_text(), &["initial.temperature=-1"], "initial.temperature: must be > 0 K");
+}
+
+#[test]
+fn hot_spot_outside_the_domain() {
+    let t = valid_text().replace("Cell(i: 10, j: 10)", "Cell(i: 21, j: 10)");
+    let err = rejected(&t, &[], "hot_spots[0].region: cell (21, 10) is outside the grid");
+    assert!(err.contains("valid i is 0..=20"), "{err}");
+    assert_position(&err, line_of(&t, "i: 21"));
+    rejected(
+        &valid_text(),
+        &["hot_spots.region=Rect(x0: 0.02, y0: 0.0, x1: 0.03, y1: 0.01)"],
+        "must lie in the domain",
+    );
+}
+
+#[test]
+fn end_time_not_positive() {
+    let t = valid_text().replace("end_time: 0.01", "end_time: 0.0");
+    let err = rejected(&t, &[], "end_time: must be > 0 s, got 0");
+    assert_position(&err, line_of(&t, "end_time"));
+    rejected(&valid_text(), &["end_time=-1e-3"], "end_time: must be > 0 s");
+}
+
+#[test]
+fn unknown_set_path_and_bad_set_value() {
+    rejected(&valid_text(), &["initial.colour=3"], "no `colour` at `initial`");
+    rejected(&valid_text(), &["hot_spots.temperature=hot"], "invalid value");
+    rejected(&valid_text(), &["no_equals_sign"], "--set");
+}
+
+#[test]
+fn existing_output_directory_without_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    fs::create_dir(&out).unwrap();
+    fs::write(out.join("keep.txt"), "mine").unwrap();
+    let o = ignis()
+        .arg("run")
+        .arg(root().join("cases/hotspot-2pct.ron"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("output directory exists"), "{err}");
+    let names: Vec<_> = fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names, vec![std::ffi::OsString::from("keep.txt")], "nothing written");
+    // --resume of a directory that is not a run is bad input too.
+    let o = ignis()
+        .arg("run")
+        .arg(root().join("cases/hotspot-2pct.ron"))
+        .arg("--out")
+        .arg(&out)
+        .arg("--resume")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn numerical_failure_is_exit_3_with_a_diagnostic_and_valid_output() {
+    // A pressure iteration that can never converge: every step is rejected.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let o = ignis()
+        .arg("run")
+        .arg(root().join("cases/hotspot-2pct.ron"))
+        .arg("--out")
+        .arg(&out)
+        .arg("--quiet")
+        .args(["--set", "grid.nx=5", "--set", "grid.ny=5"])
+        .args(["--set", "hot_spots.region=Cell(i: 2, j: 2)"])
+        .args(["--set", "numerics.solver.max_outer_iterations=1"])
+        .args(["--set", "numerics.solver.outer_tolerance=1e-300"])
+        .args(["--set", "numerics.max_retries=3"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(err.contains("numerical failure at t = 0e0 s"), "{err}");
+    assert!(err.contains("in cell (i = "), "{err}");
+    assert!(err.contains("volume_residual"), "{err}");
+    assert!(err.contains("rejected 4 times"), "{err}");
+    let s = read_summary(&out.join("summary.json")).unwrap();
+    let f = s.failure.expect("failure object");
+    assert_eq!(f.step, 0);
+    assert!(f.cell.is_some());
+    assert!(s.stopped_early);
+    let r = FileReader::open(out.join("fields.nc")).unwrap();
+    assert_eq!(r.data_set().num_records(), Some(1), "the initial record");
+}
+
+/// A mutation of the case text: delete, insert or replace one character.
+#[derive(Debug, Clone)]
+enum Mutation {
+    Delete(usize),
+    Insert(usize, char),
+    Replace(usize, char),
+}
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    let ch = prop::sample::select(vec![
+        '(', ')', '[', ']', ',', ':', '"', '.', '-', 'e', '0', '1', '9', ' ', '\n', '/', '*', 'x',
+        'S', '_', 'é',
+    ]);
+    prop_oneof![
+        any::<usize>().prop_map(Mutation::Delete),
+        (any::<usize>(), ch.clone()).prop_map(|(i, c)| Mutation::Insert(i, c)),
+        (any::<usize>(), ch).prop_map(|(i, c)| Mutation::Replace(i, c)),
+    ]
+}
+
+fn apply(text: &str, m: &Mutation) -> String {
+    let mut chars: Vec<char> = text.chars().collect();
+    let n = chars.len();
+    match *m {
+        Mutation::Delete(i) => {
+            chars.remove(i % n);
+        }
+        Mutation::Insert(i, c) => chars.insert(i % (n + 1), c),
+        Mutation::Replace(i, c) => chars[i % n] = c,
+    }
+    chars.into_iter().collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+
+    #[test]
+    fn mutated_case_text_never_panics(muts in prop::collection::vec(mutation(), 1..6)) {
+        let mut text = valid_text();
+        for m in &muts {
+            text = apply(&text, m);
+        }
+        // Ok (a harmless mutation, e.g. in a comment) or an error with a message; never a panic.
+        match load_case_str("mutated.ron", &text, &[] as &[&str]) {
+            Ok(c) => prop_assert!(c.case.validate().is_ok()),
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
+        }
+    }
+
+    #[test]
+    fn random_set_arguments_never_panic(path in "[a-z_.\\[\\]0-9]{1,24}", value in "[ -~]{0,12}") {
+        let set = format!("{path}={value}");
+        let _ = load_case_str("case.ron", &valid_text(), &[set]);
+    }
+}
