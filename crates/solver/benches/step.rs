@@ -10,7 +10,7 @@ use ignis_grid::{Boundaries, BoundaryCondition, Grid};
 use ignis_laws::PBX9501;
 use ignis_pic::{CellSeed, Particles};
 use ignis_solver::pressure::PressureSystem;
-use ignis_solver::{GasState, LinearSolver, Model, Params};
+use ignis_solver::{GasState, LinearSolver, Model, Params, ReactionModel};
 
 fn model(n: usize, params: Params) -> (Model, f64) {
     let m = PBX9501;
@@ -47,15 +47,17 @@ fn model(n: usize, params: Params) -> (Model, f64) {
 }
 
 /// Prints the share of each stage (the solver's own stage timers).
-fn stages(sizes: &[usize]) {
+fn stages(sizes: &[usize], reaction: ReactionModel) {
+    println!("reaction model {reaction:?}");
     for &n in sizes {
         let params = Params {
             stage_timers: true,
+            reaction,
             ..Params::default()
         };
         let (mut m, dt) = model(n, params);
         let steps = if n > 100 { 10 } else { 200 };
-        let mut acc = [0.0f64; 7];
+        let mut acc = [0.0f64; 8];
         let mut outer = 0;
         for _ in 0..steps {
             let info = m.step(dt).unwrap();
@@ -63,6 +65,7 @@ fn stages(sizes: &[usize]) {
             let s = info.stage_seconds;
             for (a, v) in acc.iter_mut().zip([
                 s.particles_to_grid,
+                s.particle_burn,
                 s.exchange,
                 s.drag,
                 s.pressure_assembly,
@@ -76,6 +79,7 @@ fn stages(sizes: &[usize]) {
         let total: f64 = acc.iter().sum();
         let names = [
             "p2g",
+            "burn",
             "exchange",
             "forces+drag",
             "pressure assembly",
@@ -97,7 +101,10 @@ fn stages(sizes: &[usize]) {
 
 fn bench_step(c: &mut Criterion) {
     if std::env::var_os("IGNIS_STAGES").is_some() {
-        stages(&[21, 84, 336]);
+        stages(&[21, 84, 336], ReactionModel::PoreBurning);
+        if std::env::var_os("IGNIS_STAGES_INERT").is_some() {
+            stages(&[21], ReactionModel::Inert);
+        }
     }
     let mut g = c.benchmark_group("step");
     g.sample_size(10);

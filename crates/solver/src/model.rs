@@ -671,8 +671,11 @@ impl Model {
         lap(&mut stages.transport, &mut clock);
 
         // 7. Solid: velocity increments to nodes, burn, G2P.
-        let burn_frac = self.commit_solid(dt);
+        let (burn_frac, sec_burn, sec_p2g) = self.commit_solid(dt);
         lap(&mut stages.grid_to_particles, &mut clock);
+        stages.grid_to_particles -= sec_burn + sec_p2g;
+        stages.particle_burn += sec_burn;
+        stages.particles_to_grid += sec_p2g;
 
         self.time += dt;
         self.steps += 1;
@@ -1488,7 +1491,7 @@ impl Model {
 
     /// Solid update: nodal velocity increments from the cell solution, burn, G2P.
     /// Returns the largest burnt fraction of a cell.
-    fn commit_solid(&mut self, dt: f64) -> f64 {
+    fn commit_solid(&mut self, dt: f64) -> (f64, f64, f64) {
         let w = &self.w;
         let mut frac = 0.0f64;
         for c in 0..self.grid.n_cells() {
@@ -1511,7 +1514,9 @@ impl Model {
             &w.usy,
             &self.gas.pressure,
             self.params.solid_fixed,
+            self.params.stage_timers,
         );
+        let (sec_burn, sec_p2g) = (sink.seconds_burn, sink.seconds_p2g);
         // What the particles actually gave up differs from the cell prediction only
         // where the burn met the node-to-cell weights; put the difference in the gas so
         // that mass and energy are conserved exactly.
@@ -1539,7 +1544,7 @@ impl Model {
             }
         }
         self.budgets.solid_outflow += sink.outflow;
-        frac
+        (frac, sec_burn, sec_p2g)
     }
 
     fn next_dt(&self, dt: f64, burn_frac: f64, max_dp: f64, max_dtemp: f64) -> (f64, DtLimit) {

@@ -236,8 +236,10 @@ pub enum DtLimit {
 /// [`Params::stage_timers`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct StageSeconds {
-    /// Particles → nodes → cells.
+    /// Particles → nodes → cells (the P2G at the end of a step, reused by the next).
     pub particles_to_grid: f64,
+    /// Burning the particles (ignis-pic `burn`).
+    pub particle_burn: f64,
     /// Exchange and reaction (cell-local).
     pub exchange: f64,
     /// Forces and implicit drag.
@@ -248,7 +250,7 @@ pub struct StageSeconds {
     pub pressure_solve: f64,
     /// Gas transport and commit.
     pub transport: f64,
-    /// Grid → particles and particle update.
+    /// Nodal increments, grid → particles (19)–(23), particle volumes.
     pub grid_to_particles: f64,
 }
 

@@ -23,10 +23,13 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LinearSolver {
-    /// Sparse Cholesky `LLᵀ` when the grid has at most
-    /// [`AUTO_DIRECT_MAX_CELLS`] cells, CG above (default). Fill-in of the nested
-    /// ordering grows like `n log n` while CG on this strongly diagonally dominant
-    /// system (`Δt` is bounded by the elastic CFL) needs few iterations.
+    /// Default: CG when the system is strongly diagonally dominant —
+    /// `max_c Σ_f a_f / d_c ≤` [`AUTO_CG_DOMINANCE`], i.e. `Δt` is short against the
+    /// mixture's acoustic time of a cell, as at the elastic CFL step of any case with
+    /// solid, where Jacobi-CG converges in a handful of iterations — or when the grid
+    /// has more than [`AUTO_DIRECT_MAX_CELLS`] cells (Cholesky fill-in grows faster than
+    /// CG's work); sparse Cholesky otherwise (e.g. gas-only problems at acoustic
+    /// Courant numbers ~1).
     #[default]
     Auto,
     /// Sparse Cholesky `LLᵀ` (exact up to round-off).
@@ -35,8 +38,12 @@ pub enum LinearSolver {
     ConjugateGradient,
 }
 
-/// Largest grid for which [`LinearSolver::Auto`] chooses the direct solver.
+/// Largest grid for which [`LinearSolver::Auto`] may choose the direct solver.
 pub const AUTO_DIRECT_MAX_CELLS: usize = 20_000;
+
+/// Diagonal-dominance ratio `max_c Σ_f a_f / d_c` up to which [`LinearSolver::Auto`]
+/// chooses CG (the Jacobi-preconditioned condition number is then at most ~3).
+pub const AUTO_CG_DOMINANCE: f64 = 1.0;
 
 /// Outcome of one linear solve.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -277,8 +284,10 @@ impl PressureSystem {
         self.len() == 0
     }
 
-    fn assemble_full_diag(&mut self) {
+    /// Fills the full diagonal; returns `max_c Σ_f a_f / d_c`.
+    fn assemble_full_diag(&mut self) -> f64 {
         let (nx, ny) = (self.nx, self.ny);
+        let mut ratio = 0.0f64;
         for j in 0..ny {
             for i in 0..nx {
                 let c = i + nx * j;
@@ -296,8 +305,10 @@ impl PressureSystem {
                     d += self.ay[i + nx * (j + 1)];
                 }
                 self.full_diag[c] = d;
+                ratio = ratio.max((d - self.diag[c]) / self.diag[c]);
             }
         }
+        ratio
     }
 
     /// Solves `A x = rhs` in place with the coefficients currently in
@@ -314,11 +325,14 @@ impl PressureSystem {
         max_iters: usize,
     ) -> Result<LinearInfo, LinearError> {
         assert_eq!(rhs.len(), self.len(), "right-hand side length");
-        self.assemble_full_diag();
+        let dominance = self.assemble_full_diag();
         let direct = match method {
             LinearSolver::Direct => true,
             LinearSolver::ConjugateGradient => false,
-            LinearSolver::Auto => self.len() <= AUTO_DIRECT_MAX_CELLS,
+            LinearSolver::Auto => {
+                self.len() <= AUTO_DIRECT_MAX_CELLS
+                    && (dominance > AUTO_CG_DOMINANCE || dominance.is_nan())
+            }
         };
         if direct {
             let nx = self.nx;

@@ -21,6 +21,11 @@ pub(crate) struct Sink<'a> {
     pub enthalpy: &'a [f64],
     /// Total solid mass that left through open boundaries, kg/m.
     pub outflow: f64,
+    /// Wall-clock seconds in the particle burn and in the end-of-step P2G (0 unless
+    /// timed).
+    pub seconds_burn: f64,
+    /// See `seconds_burn`.
+    pub seconds_p2g: f64,
 }
 
 /// Particles plus the pic workspace and nodal scratch.
@@ -208,7 +213,10 @@ impl SolidPhase {
         usy_new: &[f64],
         pressure: &[f64],
         fixed: bool,
+        timers: bool,
     ) -> Sink<'_> {
+        let clock = || timers.then(std::time::Instant::now);
+        let since = |t: Option<std::time::Instant>| t.map_or(0.0, |t| t.elapsed().as_secs_f64());
         self.sink_mass.fill(0.0);
         self.sink_enthalpy.fill(0.0);
         if self.is_empty() {
@@ -216,6 +224,8 @@ impl SolidPhase {
                 mass: &self.sink_mass,
                 enthalpy: &self.sink_enthalpy,
                 outflow: 0.0,
+                seconds_burn: 0.0,
+                seconds_p2g: 0.0,
             };
         }
         let (nx, ny) = (grid.nx(), grid.ny());
@@ -292,6 +302,7 @@ impl SolidPhase {
         }
         self.burn.clear();
         self.out.clear();
+        let t_burn = clock();
         if any_burn {
             self.pic.burn(
                 &mut self.particles,
@@ -300,6 +311,7 @@ impl SolidPhase {
                 &mut self.burn,
             );
         }
+        let seconds_burn = since(t_burn);
         let update = NodeUpdate {
             velocity_x: &self.fvx,
             velocity_y: &self.fvy,
@@ -317,7 +329,9 @@ impl SolidPhase {
         }
         self.particles.set_volume_from_cell_density(grid, &self.rho);
         self.nodes_valid = false;
+        let t_p2g = clock();
         self.particles_to_grid(grid);
+        let seconds_p2g = since(t_p2g);
         let hf = material.h_formation_solid;
         let cp = material.cp_solid;
         let tf = material.t_formation;
@@ -331,6 +345,8 @@ impl SolidPhase {
             mass: &self.sink_mass,
             enthalpy: &self.sink_enthalpy,
             outflow,
+            seconds_burn,
+            seconds_p2g,
         }
     }
 
