@@ -4,4 +4,6 @@
 pub mod bisect;
 pub mod cache;
 pub mod report;
+pub mod study;
 pub mod sweep;
+pub mod tasks;

@@ -1,5 +1,252 @@
-//! `cargo xtask`: automation for ignis.
+//! `cargo xtask`: automation for ignis — critical-temperature studies (the main job),
+//! the paper's table, grid convergence, sensitivity, sweeps (local or Slurm) and the
+//! benchmark summary. Every run happens in-process through the driver library.
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+use xtask::bisect::SearchParams;
+use xtask::study::{self, StudySettings};
+use xtask::sweep;
+use xtask::tasks;
+
+#[derive(Parser)]
+#[command(
+    name = "cargo xtask",
+    about = "ignis automation: critical-temperature studies and more"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Options shared by every task that runs critical-temperature studies.
+#[derive(Args, Clone, Debug)]
+struct StudyArgs {
+    /// Half-width of the final bracket, K.
+    #[arg(long, default_value_t = 0.5)]
+    tol: f64,
+    /// Temperatures evaluated in parallel per round (default: the number of cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Override a case field for every run (repeatable), e.g. `--set initial.theta_g=0.05`.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    sets: Vec<String>,
+    /// Ignore cached runs (results are still stored).
+    #[arg(long)]
+    no_cache: bool,
+}
+
+impl StudyArgs {
+    fn jobs(&self) -> usize {
+        self.jobs.unwrap_or_else(|| {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        })
+    }
+    fn settings(&self, lo: Option<f64>, hi: Option<f64>, verbose: bool) -> StudySettings {
+        StudySettings {
+            search: SearchParams {
+                lo,
+                hi,
+                tol: self.tol,
+                jobs: self.jobs(),
+                ..Default::default()
+            },
+            overrides: self.sets.clone(),
+            use_cache: !self.no_cache,
+            verbose,
+        }
+    }
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Find the hot-spot temperature separating GO from NO GO for one case.
+    CriticalTemp {
+        /// The case file (RON).
+        case: PathBuf,
+        /// A temperature known (or guessed) to be NO GO, K.
+        #[arg(long)]
+        lo: Option<f64>,
+        /// A temperature known (or guessed) to be GO, K.
+        #[arg(long)]
+        hi: Option<f64>,
+        #[command(flatten)]
+        study: StudyArgs,
+        /// Where to write the JSON report (default: under target/xtask/reports/).
+        #[arg(long)]
+        report: Option<PathBuf>,
+    },
+    /// Critical temperatures of the six paper cases; writes docs/validation.md.
+    Paper {
+        #[command(flatten)]
+        study: StudyArgs,
+        /// Skip the pictures of a GO case.
+        #[arg(long)]
+        no_pictures: bool,
+    },
+    /// Tc on three grids (hot-spot area kept); observed order and Richardson estimate.
+    Convergence {
+        /// The case file (RON).
+        case: PathBuf,
+        #[command(flatten)]
+        study: StudyArgs,
+    },
+    /// dTc/dparam by central differences, ranked, with a tornado plot.
+    Sensitivity {
+        /// The case file (RON).
+        case: PathBuf,
+        /// Case paths to vary (repeatable; default: the documented uncertain inputs).
+        #[arg(long = "param")]
+        params: Vec<String>,
+        /// Relative change of each parameter.
+        #[arg(long, default_value_t = 0.1)]
+        rel: f64,
+        #[command(flatten)]
+        study: StudyArgs,
+    },
+    /// One critical-temperature study per value of a case parameter.
+    Sweep {
+        /// The case file (RON).
+        case: PathBuf,
+        /// Case path to sweep, e.g. `initial.theta_g`.
+        #[arg(long)]
+        param: String,
+        /// Values, comma-separated (RON text each).
+        #[arg(long)]
+        values: Option<String>,
+        /// Values as START:END:STEP.
+        #[arg(long)]
+        range: Option<String>,
+        /// Write a Slurm job array into DIR instead of running.
+        #[arg(long, value_name = "DIR")]
+        emit_slurm: Option<PathBuf>,
+        /// Output folder of a local sweep (default: under target/xtask/sweeps/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        study: StudyArgs,
+    },
+    /// Assemble the reports of an emitted Slurm sweep into its table and plot.
+    Gather {
+        /// The folder given to `sweep --emit-slurm`.
+        dir: PathBuf,
+    },
+    /// Run the benchmarks and end-to-end timings; rewrite docs/performance.md's tables.
+    Bench {
+        /// Skip the criterion benchmarks (only the end-to-end timings).
+        #[arg(long)]
+        no_criterion: bool,
+    },
+}
+
 fn main() {
-    eprintln!("xtask: no task implemented yet");
-    std::process::exit(2);
+    let cli = Cli::parse();
+    // Runs execute in parallel on a rayon pool: keep faer's own kernels sequential so
+    // that threads are not oversubscribed (results do not depend on it).
+    faer::set_global_parallelism(faer::Par::Seq);
+    if let Err(e) = run(cli) {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::CriticalTemp {
+            case,
+            lo,
+            hi,
+            study: args,
+            report,
+        } => {
+            let settings = args.settings(lo, hi, true);
+            let pool = study::pool(settings.search.jobs)?;
+            let rep = study::critical_temperature(&case, &settings, &pool)?;
+            let path =
+                report.unwrap_or_else(|| study::default_report_path(&case, &settings.overrides));
+            study::write_report(&path, &rep)?;
+            println!("report: {}", path.display());
+            println!("{}", rep.closing_line());
+            Ok(())
+        }
+        Command::Paper {
+            study: args,
+            no_pictures,
+        } => tasks::paper(&args.settings(None, None, true), !no_pictures),
+        Command::Convergence { case, study: args } => {
+            tasks::convergence(&case, &args.settings(None, None, true))
+        }
+        Command::Sensitivity {
+            case,
+            params,
+            rel,
+            study: args,
+        } => {
+            if !(rel > 0.0 && rel < 1.0) {
+                bail!("--rel must be in (0, 1), got {rel}");
+            }
+            tasks::sensitivity(&case, &params, rel, &args.settings(None, None, true))
+        }
+        Command::Sweep {
+            case,
+            param,
+            values,
+            range,
+            emit_slurm,
+            out,
+            study: args,
+        } => {
+            let values = sweep::parse_values(values.as_deref(), range.as_deref())
+                .map_err(anyhow::Error::msg)?;
+            // Check the case and the parameter path before running or emitting anything.
+            ignis::run::load_case(&case, &args.sets).map_err(|e| anyhow::anyhow!("{e}"))?;
+            for v in &values {
+                let mut sets = args.sets.clone();
+                sets.push(format!("{param}={v}"));
+                ignis::run::load_case(&case, &sets).map_err(|e| anyhow::anyhow!("{e}"))?;
+            }
+            let case_abs =
+                std::fs::canonicalize(&case).with_context(|| format!("{}", case.display()))?;
+            let manifest = sweep::Manifest {
+                case: case_abs,
+                param: param.clone(),
+                values,
+                overrides: args.sets.clone(),
+                tol_k: args.tol,
+                jobs: args.jobs(),
+                repo_root: study::repo_root(),
+            };
+            match emit_slurm {
+                Some(dir) => {
+                    sweep::emit_slurm(&dir, &manifest)
+                        .with_context(|| format!("writing {}", dir.display()))?;
+                    println!(
+                        "wrote {} tasks to {}: submit with `sbatch {}`, then `cargo xtask gather {}`",
+                        manifest.values.len(),
+                        dir.display(),
+                        dir.join("sweep.sbatch").display(),
+                        dir.display()
+                    );
+                    Ok(())
+                }
+                None => {
+                    let stem = case
+                        .file_stem()
+                        .map(|s| s.to_string_lossy().into_owned())
+                        .unwrap_or_default();
+                    let dir = out.unwrap_or_else(|| {
+                        study::xtask_dir()
+                            .join("sweeps")
+                            .join(format!("{stem}-{param}"))
+                    });
+                    tasks::sweep_local(&dir, &manifest, &args.settings(None, None, true))
+                }
+            }
+        }
+        Command::Gather { dir } => tasks::gather(&dir),
+        Command::Bench { no_criterion } => tasks::bench(!no_criterion),
+    }
 }

@@ -1,0 +1,885 @@
+//! The study tasks built on [`crate::study::critical_temperature`]: the paper's table,
+//! grid convergence, sensitivity, local sweeps, gathering, and the benchmark summary.
+//! Each writes its results into a marked section of a Markdown file under `docs/`, so
+//! that re-running a task replaces its own section and leaves the rest alone.
+
+use crate::report::StudyReport;
+use crate::study::{self, StudySettings};
+use crate::sweep::{self, Manifest, SweepRow};
+use anyhow::{bail, Context, Result};
+use ignis::run::{execute, load_case, RunOptions};
+use plotters::prelude::*;
+use std::fmt::Write as _;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Replaces the text between `<!-- begin:NAME -->` and `<!-- end:NAME -->` in `path`
+/// (appending the marked section if it is not there; creating the file with `title`).
+pub fn update_section(path: &Path, title: &str, name: &str, content: &str) -> Result<()> {
+    let begin = format!("<!-- begin:{name} -->");
+    let end = format!("<!-- end:{name} -->");
+    let old = fs::read_to_string(path).unwrap_or_else(|_| format!("# {title}\n"));
+    let block = format!("{begin}\n{}\n{end}", content.trim_end());
+    let new = match (old.find(&begin), old.find(&end)) {
+        (Some(b), Some(e)) if e > b => format!("{}{}{}", &old[..b], block, &old[e + end.len()..]),
+        _ => format!("{}\n{}\n", old.trim_end(), block),
+    };
+    if let Some(dir) = path.parent() {
+        fs::create_dir_all(dir)?;
+    }
+    fs::write(path, new).with_context(|| format!("writing {}", path.display()))
+}
+
+fn docs() -> PathBuf {
+    study::repo_root().join("docs")
+}
+
+fn validation_md() -> PathBuf {
+    docs().join("validation.md")
+}
+
+const VALIDATION_TITLE: &str = "Validation: critical temperatures against the paper";
+
+fn machine() -> String {
+    let cpu = fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    format!("{cpu}, {cores} cores")
+}
+
+fn today() -> String {
+    ignis::output::now_iso8601()
+}
+
+/// The six paper cases: file, paper Tc where MODEL.md gives it.
+const PAPER_CASES: [(&str, Option<f64>); 6] = [
+    ("hotspot-2pct.ron", Some(599.0)),
+    ("hotspot-5pct.ron", Some(584.0)),
+    ("plate-1spot-sliding.ron", None),
+    ("plate-2spot-sliding.ron", None),
+    ("plate-1spot-still.ron", None),
+    ("plate-2spot-still.ron", None),
+];
+
+fn grid_label(case: &Path, overrides: &[String]) -> String {
+    match load_case(case, overrides) {
+        Ok(l) => format!("{}×{} cells", l.case.grid.nx, l.case.grid.ny),
+        Err(_) => "?".into(),
+    }
+}
+
+/// `cargo xtask paper`.
+pub fn paper(settings: &StudySettings, pictures: bool) -> Result<()> {
+    let started = Instant::now();
+    let pool = study::pool(settings.search.jobs)?;
+    let cases = study::repo_root().join("cases");
+    let mut reports: Vec<(String, Option<f64>, StudyReport)> = Vec::new();
+    for (file, paper_tc) in PAPER_CASES {
+        let path = cases.join(file);
+        println!("== {file}");
+        let rep = study::critical_temperature(&path, settings, &pool)?;
+        println!("{}", rep.closing_line());
+        study::write_report(
+            &study::xtask_dir()
+                .join("reports")
+                .join(format!("paper-{file}.json")),
+            &rep,
+        )?;
+        reports.push((file.to_string(), paper_tc, rep));
+    }
+    let tc = |name: &str| {
+        reports
+            .iter()
+            .find(|r| r.0 == name)
+            .map(|r| r.2.tc_k)
+            .expect("case ran")
+    };
+    let mut s = String::new();
+    let _ = writeln!(s, "## The paper's cases (`cargo xtask paper`)\n");
+    let _ = writeln!(
+        s,
+        "Measured {} on {} with `cargo xtask paper` (tolerance ±{} K, {} runs in parallel{}).\n",
+        today(),
+        machine(),
+        settings.search.tol,
+        settings.search.jobs,
+        if settings.overrides.is_empty() {
+            String::new()
+        } else {
+            format!(", overrides {:?}", settings.overrides)
+        }
+    );
+    let _ = writeln!(s, "| case | our Tc (K) | paper Tc (K) | difference (K) | bracket (K) | grid | runs | wall (s) |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+    for (file, paper_tc, rep) in &reports {
+        let (p, d) = match paper_tc {
+            Some(p) => (format!("{p:.0}"), format!("{:+.1}", rep.tc_k - p)),
+            None => ("held out".into(), "—".into()),
+        };
+        let _ = writeln!(
+            s,
+            "| `{file}` | {:.1} | {p} | {d} | [{:.1}, {:.1}] | {} | {} | {:.1} |",
+            rep.tc_k,
+            rep.no_go_k,
+            rep.go_k,
+            grid_label(&cases.join(file), &settings.overrides),
+            rep.runs.len(),
+            rep.wall_time_s
+        );
+    }
+    let anomalies: usize = reports.iter().map(|r| r.2.anomalies.len()).sum();
+    if anomalies > 0 {
+        let _ = writeln!(
+            s,
+            "\n**{anomalies} non-monotone GO/NO-GO pair(s) were found; see the JSON reports.**"
+        );
+    }
+    let _ = writeln!(s, "\n### Qualitative findings (MODEL.md §8.1, §8.2)\n");
+    let _ = writeln!(s, "| finding of the paper | expected | ours | agrees |");
+    let _ = writeln!(s, "|---|---|---|---|");
+    let checks = [
+        (
+            "more porous explosive is more sensitive (§8.1)",
+            "Tc(5 %) < Tc(2 %)",
+            tc("hotspot-5pct.ron"),
+            tc("hotspot-2pct.ron"),
+            "5 %",
+            "2 %",
+        ),
+        (
+            "with sliding, two hot spots are more sensitive than one (§8.2)",
+            "Tc(2 spots, sliding) < Tc(1 spot, sliding)",
+            tc("plate-2spot-sliding.ron"),
+            tc("plate-1spot-sliding.ron"),
+            "2 spots",
+            "1 spot",
+        ),
+        (
+            "without sliding the order reverses (§8.2)",
+            "Tc(1 spot, still) < Tc(2 spots, still)",
+            tc("plate-1spot-still.ron"),
+            tc("plate-2spot-still.ron"),
+            "1 spot",
+            "2 spots",
+        ),
+    ];
+    for (what, expected, a, b, la, lb) in checks {
+        let _ = writeln!(
+            s,
+            "| {what} | {expected} | {la}: {a:.1} K, {lb}: {b:.1} K | {} |",
+            if a < b { "yes" } else { "**no**" }
+        );
+    }
+    if pictures {
+        s.push_str(&paper_pictures(
+            &reports
+                .iter()
+                .map(|r| (r.0.clone(), r.2.tc_k))
+                .collect::<Vec<_>>(),
+        )?);
+    }
+    let _ = writeln!(
+        s,
+        "\nTotal wall time of `cargo xtask paper`: {:.0} s.",
+        started.elapsed().as_secs_f64()
+    );
+    update_section(&validation_md(), VALIDATION_TITLE, "paper", &s)?;
+    println!("wrote {}", validation_md().display());
+    Ok(())
+}
+
+/// Runs GO cases with pictures at the paper's figure times and copies them to docs/img.
+fn paper_pictures(tcs: &[(String, f64)]) -> Result<String> {
+    let tc = |n: &str| {
+        tcs.iter()
+            .find(|t| t.0 == n)
+            .map(|t| t.1)
+            .expect("case ran")
+    };
+    let cases = study::repo_root().join("cases");
+    let img = docs().join("img");
+    fs::create_dir_all(&img)?;
+    let mut s = String::from("\n### Pictures of GO cases\n\n");
+    // Fig. 1: gas volume fraction sequence of the central hot spot just above Tc.
+    let t1 = (tc("hotspot-2pct.ron") + 5.0).round();
+    let fig1_times = [1e-4, 2e-3, 4e-3, 6e-3, 8e-3, 1e-2];
+    let dir = run_pictures(
+        &cases.join("hotspot-2pct.ron"),
+        t1,
+        &fig1_times,
+        "paper-fig1",
+    )?;
+    let _ = writeln!(
+        s,
+        "Fig. 1 analogue — `hotspot-2pct` at {t1} K (Tc + 5 K), gas volume fraction:\n"
+    );
+    for t in fig1_times {
+        if let Some(p) = copy_picture(&dir, "theta_g", t, &img, "fig1")? {
+            let _ = write!(s, "![θg at {} ms]({p}) ", t * 1e3);
+        }
+    }
+    s.push('\n');
+    // Fig. 3: gas temperature of one vs two hot spots at 5 ms, same hot-spot temperature.
+    let t3 = (tc("plate-1spot-sliding.ron").max(tc("plate-2spot-sliding.ron")) + 5.0).round();
+    let _ = writeln!(s, "\nFig. 3 analogue — sliding plate, one vs two hot spots at {t3} K, gas temperature at 5 ms:\n");
+    for case in ["plate-1spot-sliding.ron", "plate-2spot-sliding.ron"] {
+        let tag = case.trim_end_matches(".ron");
+        let dir = run_pictures(&cases.join(case), t3, &[5e-3], &format!("paper-fig3-{tag}"))?;
+        if let Some(p) = copy_picture(&dir, "temperature_gas", 5e-3, &img, &format!("fig3-{tag}"))?
+        {
+            let _ = write!(s, "![{tag}]({p}) ");
+        }
+    }
+    s.push('\n');
+    // Fig. 4: particles by mass with velocity arrows, two hot spots without sliding.
+    let t4 = (tc("plate-2spot-still.ron") + 5.0).round();
+    let dir = run_pictures(
+        &cases.join("plate-2spot-still.ron"),
+        t4,
+        &[5e-3],
+        "paper-fig4",
+    )?;
+    let _ = writeln!(s, "\nFig. 4 analogue — `plate-2spot-still` at {t4} K, particles coloured by mass with velocity arrows at 5 ms:\n");
+    if let Some(p) = copy_picture(&dir, "particles", 5e-3, &img, "fig4")? {
+        let _ = writeln!(s, "![particles]({p})");
+    }
+    Ok(s)
+}
+
+fn run_pictures(case: &Path, temperature: f64, times: &[f64], tag: &str) -> Result<PathBuf> {
+    let dir = study::xtask_dir().join("pictures").join(tag);
+    let times: Vec<String> = times.iter().map(|t| format!("{t:?}")).collect();
+    let sets = vec![
+        format!("hot_spots.temperature={temperature:?}"),
+        format!("output.pictures=[{}]", times.join(",")),
+        "verdict.stop_on_go=false".to_string(),
+    ];
+    let loaded = load_case(case, &sets).map_err(|e| anyhow::anyhow!("{e}"))?;
+    println!(
+        "pictures: {} at {temperature} K -> {}",
+        case.display(),
+        dir.display()
+    );
+    execute(
+        &loaded,
+        &RunOptions {
+            out_dir: Some(dir.clone()),
+            quiet: true,
+            force: true,
+            ..Default::default()
+        },
+    )
+    .map_err(|e| anyhow::anyhow!("{}: {e}", case.display()))?;
+    Ok(dir)
+}
+
+/// Copies `<name>_<t>ms.png` from `dir` into `img` as `<tag>-<name>-<t>ms.png`; returns
+/// the path relative to docs/.
+fn copy_picture(dir: &Path, name: &str, t: f64, img: &Path, tag: &str) -> Result<Option<String>> {
+    let file = format!("{name}_{:.4}ms.png", t * 1e3);
+    let src = dir.join(&file);
+    if !src.exists() {
+        eprintln!(
+            "warning: {} was not drawn (the run may have ended earlier)",
+            src.display()
+        );
+        return Ok(None);
+    }
+    let dst = format!("{tag}-{file}");
+    fs::copy(&src, img.join(&dst))?;
+    Ok(Some(format!("img/{dst}")))
+}
+
+/// `cargo xtask convergence CASE`: Tc at 21², 42² and 84² cells (22, 43, 85 nodes).
+///
+/// The issue asks for 22², 44², 88² nodes. With 21 × 21 cells the central hot spot is
+/// one cell of width L/21; with 43 or 87 cells no whole number of cells has that width,
+/// while with 42 and 84 cells exactly 2 × 2 and 4 × 4 cells cover the same square. We
+/// keep the heated area exact and the refinement ratio exactly 2, which Richardson
+/// extrapolation needs.
+pub fn convergence(case: &Path, settings: &StudySettings) -> Result<()> {
+    let base = load_case(case, &settings.overrides).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let g = base.case.grid;
+    let pool = study::pool(settings.search.jobs)?;
+    let mut rows = Vec::new();
+    for factor in [1usize, 2, 4] {
+        let mut s = settings.clone();
+        s.overrides.push(format!("grid.nx={}", g.nx * factor));
+        s.overrides.push(format!("grid.ny={}", g.ny * factor));
+        // Hot spots as physical rectangles covering exactly the original cells.
+        for (k, _) in base.case.hot_spots.iter().enumerate() {
+            let cells = base.case.hot_spot_cells(k);
+            let (dx, dy) = (g.lx / g.nx as f64, g.ly / g.ny as f64);
+            let (mut x0, mut y0, mut x1, mut y1) = (
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NEG_INFINITY,
+            );
+            for c in cells {
+                let (i, j) = (c % g.nx, c / g.nx);
+                x0 = x0.min(i as f64 * dx);
+                x1 = x1.max((i + 1) as f64 * dx);
+                y0 = y0.min(j as f64 * dy);
+                y1 = y1.max((j + 1) as f64 * dy);
+            }
+            s.overrides.push(format!(
+                "hot_spots[{k}].region=Rect(x0: {x0:?}, y0: {y0:?}, x1: {x1:?}, y1: {y1:?})"
+            ));
+        }
+        println!("== {} × {} cells", g.nx * factor, g.ny * factor);
+        let rep = study::critical_temperature(case, &s, &pool)?;
+        println!("{}", rep.closing_line());
+        rows.push((g.nx * factor, g.ny * factor, rep));
+    }
+    let t: Vec<f64> = rows.iter().map(|r| r.2.tc_k).collect();
+    let mut s = String::new();
+    let name = case
+        .file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let _ = writeln!(
+        s,
+        "## Grid convergence of Tc: `{name}` (`cargo xtask convergence`)\n"
+    );
+    let _ = writeln!(s, "Measured {} on {}; tolerance ±{} K. Hot spots kept as the same physical squares (see `xtask/src/tasks.rs` for why 21/42/84 cells rather than 22/44/88 nodes).\n", today(), machine(), settings.search.tol);
+    let _ = writeln!(
+        s,
+        "| grid (cells) | Tc (K) | bracket (K) | runs | wall (s) |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    for (nx, ny, rep) in &rows {
+        let _ = writeln!(
+            s,
+            "| {nx}×{ny} | {:.2} | [{:.2}, {:.2}] | {} | {:.0} |",
+            rep.tc_k,
+            rep.no_go_k,
+            rep.go_k,
+            rep.runs.len(),
+            rep.wall_time_s
+        );
+    }
+    let (d1, d2) = (t[0] - t[1], t[1] - t[2]);
+    let _ = writeln!(s);
+    if d1 * d2 > 0.0 && d2.abs() > 2.0 * settings.search.tol {
+        let order = (d1 / d2).abs().log2();
+        let rich = t[2] + (t[2] - t[1]) / (2f64.powf(order) - 1.0);
+        let _ = writeln!(s, "Differences {d1:+.2} K and {d2:+.2} K: observed order p = log2(|d1/d2|) = {order:.2}; Richardson estimate Tc(h→0) = {rich:.1} K.");
+    } else {
+        let _ = writeln!(
+            s,
+            "Differences {d1:+.2} K and {d2:+.2} K: not monotone or within the bisection tolerance (±{} K), so no order or Richardson estimate can be given honestly.",
+            settings.search.tol
+        );
+    }
+    update_section(
+        &validation_md(),
+        VALIDATION_TITLE,
+        &format!("convergence:{name}"),
+        &s,
+    )?;
+    println!("wrote {}", validation_md().display());
+    Ok(())
+}
+
+/// The documented uncertain inputs (what `sensitivity` varies by default).
+/// An entry `PATH=VALUE` is a discrete alternative (a choice, not a number): its row
+/// compares Tc with the alternative against the base case.
+pub const DEFAULT_SENSITIVITY_PARAMS: [&str; 12] = [
+    "material.regime_temperature=Gas",
+    "material.arrhenius_z",
+    "material.activation_energy",
+    "material.h_formation_solid",
+    "material.pore_radius",
+    "material.particle_diameter",
+    "material.k_solid",
+    "material.drag_scale",
+    "material.nusselt_scale",
+    "hot_spots.heating_time",
+    "boundaries.reduced_coupling.factor",
+    "verdict.solid_fraction",
+];
+
+/// The value at a dotted path of the case (first element of a sequence), from its JSON form.
+fn value_at(case: &ignis::case::Case, path: &str) -> Option<f64> {
+    let mut v = serde_json::to_value(case).ok()?;
+    for step in path.split('.') {
+        while let serde_json::Value::Array(a) = v {
+            v = a.into_iter().next()?;
+        }
+        v = v.get(step)?.clone();
+    }
+    while let serde_json::Value::Array(a) = v {
+        v = a.into_iter().next()?;
+    }
+    v.as_f64()
+}
+
+/// `cargo xtask sensitivity CASE [--param PATH]... [--rel R]`.
+pub fn sensitivity(
+    case: &Path,
+    params: &[String],
+    rel: f64,
+    settings: &StudySettings,
+) -> Result<()> {
+    let base = load_case(case, &settings.overrides).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let params: Vec<String> = if params.is_empty() {
+        DEFAULT_SENSITIVITY_PARAMS
+            .iter()
+            .filter(|p| p.contains('=') || value_at(&base.case, p).is_some())
+            .map(|p| p.to_string())
+            .collect()
+    } else {
+        params.to_vec()
+    };
+    let pool = study::pool(settings.search.jobs)?;
+    println!("== base");
+    let tc0 = study::critical_temperature(case, settings, &pool)?;
+    println!("{}", tc0.closing_line());
+    struct Row {
+        param: String,
+        value: f64,
+        lo: f64,
+        hi: f64,
+        dtc: f64,
+        elasticity: f64,
+        runs: usize,
+    }
+    let mut rows = Vec::new();
+    for p in &params {
+        if p.contains('=') {
+            let mut s = settings.clone();
+            s.overrides.push(p.clone());
+            println!("== {p}");
+            let rep = study::critical_temperature(case, &s, &pool)?;
+            println!("{}", rep.closing_line());
+            rows.push(Row {
+                param: p.clone(),
+                value: f64::NAN,
+                lo: tc0.tc_k,
+                hi: rep.tc_k,
+                dtc: f64::NAN,
+                elasticity: f64::NAN,
+                runs: rep.runs.len(),
+            });
+            continue;
+        }
+        let Some(v) = value_at(&base.case, p) else {
+            bail!("{}: no numeric value at `{p}` in this case", case.display());
+        };
+        if v == 0.0 {
+            bail!("{p} is 0 in this case: a relative change is meaningless");
+        }
+        let mut res = Vec::new();
+        for sign in [-1.0, 1.0] {
+            let mut s = settings.clone();
+            let pv = v * (1.0 + sign * rel);
+            s.overrides.push(format!("{p}={pv:?}"));
+            println!("== {p} = {pv:e}");
+            let rep = study::critical_temperature(case, &s, &pool)?;
+            println!("{}", rep.closing_line());
+            res.push(rep);
+        }
+        let (lo, hi) = (res[0].tc_k, res[1].tc_k);
+        let dtc = (hi - lo) / (2.0 * rel * v);
+        rows.push(Row {
+            param: p.clone(),
+            value: v,
+            lo,
+            hi,
+            dtc,
+            elasticity: dtc * v / tc0.tc_k,
+            runs: res[0].runs.len() + res[1].runs.len(),
+        });
+    }
+    rows.sort_by(|a, b| (b.hi - b.lo).abs().total_cmp(&(a.hi - a.lo).abs()));
+    let name = case
+        .file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let stem = name.trim_end_matches(".ron").to_string();
+    let png = format!("img/tornado-{stem}.png");
+    draw_tornado(
+        &docs().join(&png),
+        &format!("Tc sensitivity, {stem} (±{:.0} %)", rel * 100.0),
+        tc0.tc_k,
+        &rows
+            .iter()
+            .map(|r| (r.param.clone(), r.lo, r.hi))
+            .collect::<Vec<_>>(),
+    )?;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "## Sensitivity of Tc: `{name}` (`cargo xtask sensitivity`)\n"
+    );
+    let _ = writeln!(
+        s,
+        "Measured {} on {}: each parameter changed by ±{:.0} % (central differences), tolerance ±{} K per study. Base Tc = {:.1} K. The bisection tolerance bounds the resolvable ΔTc: differences below ~{:.1} K are noise.\n",
+        today(),
+        machine(),
+        rel * 100.0,
+        settings.search.tol,
+        tc0.tc_k,
+        2.0 * settings.search.tol
+    );
+    let _ = writeln!(s, "| rank | parameter | base value | Tc at −{0:.0} % (K) | Tc at +{0:.0} % (K) | dTc/dparam | (p/Tc)·dTc/dp | runs |", rel * 100.0);
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+    for (k, r) in rows.iter().enumerate() {
+        if r.value.is_nan() {
+            let _ = writeln!(s, "| {} | `{}` (alternative) | base | {:.1} (base) | {:.1} (alternative) | — | — | {} |", k + 1, r.param, r.lo, r.hi, r.runs);
+        } else {
+            let _ = writeln!(
+                s,
+                "| {} | `{}` | {:e} | {:.1} | {:.1} | {:.3e} | {:+.3} | {} |",
+                k + 1,
+                r.param,
+                r.value,
+                r.lo,
+                r.hi,
+                r.dtc,
+                r.elasticity,
+                r.runs
+            );
+        }
+    }
+    let _ = writeln!(s, "\n![tornado]({png})");
+    update_section(
+        &validation_md(),
+        VALIDATION_TITLE,
+        &format!("sensitivity:{name}"),
+        &s,
+    )?;
+    println!("wrote {}", validation_md().display());
+    Ok(())
+}
+
+fn draw_tornado(path: &Path, title: &str, tc0: f64, rows: &[(String, f64, f64)]) -> Result<()> {
+    ignis::plotting::ensure_font();
+    if let Some(d) = path.parent() {
+        fs::create_dir_all(d)?;
+    }
+    let font = ignis::plotting::FONT_FAMILY;
+    let h = 120 + 40 * rows.len() as u32;
+    let root = BitMapBackend::new(path, (1000, h.max(300))).into_drawing_area();
+    root.fill(&WHITE)?;
+    let span = rows
+        .iter()
+        .flat_map(|r| [(r.1 - tc0).abs(), (r.2 - tc0).abs()])
+        .fold(1.0f64, f64::max)
+        * 1.15;
+    let n = rows.len().max(1);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (font, 24))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(330)
+        .build_cartesian_2d((tc0 - span)..(tc0 + span), 0f64..n as f64)?;
+    let labels: Vec<String> = rows.iter().map(|r| r.0.clone()).collect();
+    chart
+        .configure_mesh()
+        .x_desc("Tc (K)")
+        .y_labels(n)
+        .y_label_formatter(&|y| {
+            let k = (n as f64 - y - 0.5).round();
+            if k >= 0.0 && (k as usize) < labels.len() && ((n as f64 - y - 0.5) - k).abs() < 1e-6 {
+                labels[k as usize].clone()
+            } else {
+                String::new()
+            }
+        })
+        .label_style((font, 16))
+        .draw()?;
+    for (k, (_, lo, hi)) in rows.iter().enumerate() {
+        let y = n as f64 - k as f64 - 1.0;
+        chart.draw_series([Rectangle::new(
+            [(tc0.min(*lo), y + 0.15), (tc0.max(*lo), y + 0.85)],
+            BLUE.mix(0.6).filled(),
+        )])?;
+        chart.draw_series([Rectangle::new(
+            [(tc0.min(*hi), y + 0.15), (tc0.max(*hi), y + 0.85)],
+            RED.mix(0.6).filled(),
+        )])?;
+    }
+    chart.draw_series(std::iter::once(PathElement::new(
+        vec![(tc0, 0.0), (tc0, n as f64)],
+        BLACK.stroke_width(2),
+    )))?;
+    root.present()?;
+    Ok(())
+}
+
+/// A local sweep: one study per value, then the table and plot in `dir`.
+pub fn sweep_local(dir: &Path, m: &Manifest, settings: &StudySettings) -> Result<()> {
+    let pool = study::pool(settings.search.jobs)?;
+    fs::create_dir_all(dir.join("reports"))?;
+    fs::write(dir.join("manifest.json"), serde_json::to_string_pretty(m)?)?;
+    for (k, v) in m.values.iter().enumerate() {
+        let mut s = settings.clone();
+        s.overrides.push(format!("{}={v}", m.param));
+        println!("== {} = {v}", m.param);
+        let rep = study::critical_temperature(&m.case, &s, &pool)?;
+        println!("{}", rep.closing_line());
+        study::write_report(&Manifest::report_path(dir, k), &rep)?;
+    }
+    gather(dir)
+}
+
+/// `cargo xtask gather DIR`.
+pub fn gather(dir: &Path) -> Result<()> {
+    let (m, rows) = sweep::gather(dir).map_err(anyhow::Error::msg)?;
+    let found = rows.iter().filter(|r| r.report.is_some()).count();
+    if found == 0 {
+        bail!(
+            "{}: no reports yet (expected {} under reports/)",
+            dir.display(),
+            rows.len()
+        );
+    }
+    let table = sweep::table(&m.param, &rows);
+    let png = dir.join("sweep.png");
+    draw_sweep(&png, &m.param, &rows)?;
+    let md = format!(
+        "# Tc against `{}` ({})\n\n{table}\n![Tc]({})\n",
+        m.param,
+        m.case.display(),
+        "sweep.png"
+    );
+    fs::write(dir.join("sweep.md"), md)?;
+    print!("{table}");
+    if found < rows.len() {
+        eprintln!(
+            "warning: {} of {} reports are missing",
+            rows.len() - found,
+            rows.len()
+        );
+    }
+    println!(
+        "wrote {} and {}",
+        dir.join("sweep.md").display(),
+        png.display()
+    );
+    Ok(())
+}
+
+fn draw_sweep(path: &Path, param: &str, rows: &[SweepRow]) -> Result<()> {
+    ignis::plotting::ensure_font();
+    let font = ignis::plotting::FONT_FAMILY;
+    let pts: Vec<(f64, f64)> = rows
+        .iter()
+        .filter_map(|r| Some((r.value.parse::<f64>().ok()?, r.report.as_ref()?.tc_k)))
+        .collect();
+    if pts.is_empty() {
+        bail!("no numeric sweep values to plot");
+    }
+    let (x0, x1) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| {
+        (a.0.min(p.0), a.1.max(p.0))
+    });
+    let (y0, y1) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| {
+        (a.0.min(p.1), a.1.max(p.1))
+    });
+    let (dx, dy) = (((x1 - x0) * 0.05).max(1e-12), ((y1 - y0) * 0.1).max(1.0));
+    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(format!("Critical temperature against {param}"), (font, 24))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(70)
+        .build_cartesian_2d((x0 - dx)..(x1 + dx), (y0 - dy)..(y1 + dy))?;
+    chart
+        .configure_mesh()
+        .x_desc(param)
+        .y_desc("Tc (K)")
+        .label_style((font, 16))
+        .draw()?;
+    chart.draw_series(std::iter::once(PathElement::new(
+        pts.clone(),
+        BLUE.stroke_width(2),
+    )))?;
+    chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, BLUE.filled())))?;
+    root.present()?;
+    Ok(())
+}
+
+/// `cargo xtask bench`: criterion benchmarks, then end-to-end timings, written into the
+/// generated section of docs/performance.md.
+pub fn bench(criterion: bool) -> Result<()> {
+    let root = study::repo_root();
+    if criterion {
+        for (pkg, bench) in [("ignis-pic", "cycle"), ("ignis-solver", "step")] {
+            println!("== cargo bench -p {pkg} --bench {bench}");
+            let status = std::process::Command::new(
+                std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()),
+            )
+            .current_dir(&root)
+            .args([
+                "bench",
+                "-p",
+                pkg,
+                "--bench",
+                bench,
+                "--",
+                "--warm-up-time",
+                "1",
+                "--measurement-time",
+                "3",
+            ])
+            .status()
+            .context("running cargo bench")?;
+            if !status.success() {
+                bail!("cargo bench -p {pkg} failed");
+            }
+        }
+    }
+    let mut s = String::new();
+    let _ = writeln!(s, "## Generated by `cargo xtask bench`\n");
+    let _ = writeln!(s, "Measured {} on {}.\n", today(), machine());
+    let estimates = criterion_estimates(&root.join("target").join("criterion"));
+    if !estimates.is_empty() {
+        let _ = writeln!(s, "### Criterion benchmarks (median of the last run)\n");
+        let _ = writeln!(s, "| benchmark | median |");
+        let _ = writeln!(s, "|---|---|");
+        for (id, ns) in &estimates {
+            let _ = writeln!(s, "| `{id}` | {} |", human_ns(*ns));
+        }
+        let _ = writeln!(s);
+    }
+    // End-to-end: one hot-spot run to 10 ms (NO GO just below the paper's Tc, so the
+    // whole 10 ms are simulated), then one full critical-temperature study.
+    let case = root.join("cases").join("hotspot-2pct.ron");
+    let one =
+        load_case(&case, &["hot_spots.temperature=560.0"]).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let t0 = Instant::now();
+    let out = execute(
+        &one,
+        &RunOptions {
+            quiet: true,
+            ..Default::default()
+        },
+    )
+    .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let single = t0.elapsed().as_secs_f64();
+    let _ = writeln!(s, "### End-to-end\n");
+    let _ = writeln!(s, "| what | wall time | notes |");
+    let _ = writeln!(s, "|---|---|---|");
+    let _ = writeln!(
+        s,
+        "| one `hotspot-2pct` run, hot spot 560 K, no output files | {single:.2} s | {:?}, {} steps, t_end = {:.4} s, {:.2} µs/step |",
+        out.summary.verdict,
+        out.summary.steps,
+        out.summary.t_end_s,
+        single / out.summary.steps.max(1) as f64 * 1e6
+    );
+    let jobs = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let settings = StudySettings {
+        search: crate::bisect::SearchParams {
+            tol: 0.5,
+            jobs,
+            ..Default::default()
+        },
+        overrides: vec![],
+        use_cache: false,
+        verbose: true,
+    };
+    let pool = study::pool(jobs)?;
+    let rep = study::critical_temperature(&case, &settings, &pool)?;
+    let _ = writeln!(
+        s,
+        "| `cargo xtask critical-temp cases/hotspot-2pct.ron` (automatic bracket, ±0.5 K, {jobs} jobs, no cache) | {:.1} s | {} |",
+        rep.wall_time_s,
+        rep.closing_line()
+    );
+    update_section(
+        &root.join("docs").join("performance.md"),
+        "Performance",
+        "xtask-bench",
+        &s,
+    )?;
+    println!("wrote docs/performance.md");
+    Ok(())
+}
+
+fn criterion_estimates(dir: &Path) -> Vec<(String, f64)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(rd) = fs::read_dir(&d) else { continue };
+        for e in rd.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                if p.file_name().is_some_and(|n| n == "new") {
+                    let est = p.join("estimates.json");
+                    let bench = p.join("benchmark.json");
+                    if let (Ok(t), Ok(b)) = (fs::read_to_string(&est), fs::read_to_string(&bench)) {
+                        let v: serde_json::Value = serde_json::from_str(&t).unwrap_or_default();
+                        let b: serde_json::Value = serde_json::from_str(&b).unwrap_or_default();
+                        if let (Some(ns), Some(id)) = (
+                            v["median"]["point_estimate"].as_f64(),
+                            b["full_id"].as_str(),
+                        ) {
+                            out.push((id.to_string(), ns));
+                        }
+                    }
+                } else {
+                    stack.push(p);
+                }
+            }
+        }
+    }
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    out
+}
+
+fn human_ns(ns: f64) -> String {
+    if ns < 1e3 {
+        format!("{ns:.1} ns")
+    } else if ns < 1e6 {
+        format!("{:.2} µs", ns / 1e3)
+    } else if ns < 1e9 {
+        format!("{:.2} ms", ns / 1e6)
+    } else {
+        format!("{:.2} s", ns / 1e9)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sections_are_replaced_not_duplicated() {
+        let p = std::env::temp_dir().join(format!("ignis-xtask-section-{}.md", std::process::id()));
+        let _ = fs::remove_file(&p);
+        update_section(&p, "T", "a", "one").unwrap();
+        update_section(&p, "T", "b", "two").unwrap();
+        update_section(&p, "T", "a", "three").unwrap();
+        let s = fs::read_to_string(&p).unwrap();
+        assert!(s.starts_with("# T\n"));
+        assert_eq!(s.matches("<!-- begin:a -->").count(), 1);
+        assert!(s.contains("three") && !s.contains("one") && s.contains("two"));
+        assert!(
+            s.find("three").unwrap() < s.find("two").unwrap(),
+            "section a keeps its place"
+        );
+        fs::remove_file(&p).unwrap();
+    }
+
+    #[test]
+    fn human_units() {
+        assert_eq!(human_ns(12.0), "12.0 ns");
+        assert_eq!(human_ns(2.5e4), "25.00 µs");
+        assert_eq!(human_ns(3.0e9), "3.00 s");
+    }
+}
