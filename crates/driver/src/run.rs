@@ -201,11 +201,13 @@ pub fn load_case_str<S: AsRef<str>>(
 /// # Errors
 /// The set-up problem as an [`InputError`] without position.
 pub fn check_model(loaded: &LoadedCase) -> Result<(), InputError> {
-    build_model(&loaded.case).map(drop).map_err(|message| InputError {
-        file: loaded.file.clone(),
-        position: None,
-        message,
-    })
+    build_model(&loaded.case)
+        .map(drop)
+        .map_err(|message| InputError {
+            file: loaded.file.clone(),
+            position: None,
+            message,
+        })
 }
 
 fn strip_indices(path: &str) -> String {
@@ -714,7 +716,7 @@ impl Progress {
         }
     }
 
-    fn update(&mut self, model: &Model, info: &StepInfo, force: bool) {
+    fn update(&mut self, model: &Model, info: &StepInfo, solid0: f64, force: bool) {
         let now = Instant::now();
         let msg = || {
             format!(
@@ -723,7 +725,7 @@ impl Progress {
                 info.dt,
                 info.limit,
                 max_of(&model.gas().temperature),
-                100.0 * model.budgets().solid_mass / initial_solid_or_one(model),
+                100.0 * model.budgets().solid_mass / if solid0 > 0.0 { solid0 } else { 1.0 },
             )
         };
         if let Some(bar) = &self.bar {
@@ -750,16 +752,6 @@ impl Progress {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
         }
-    }
-}
-
-fn initial_solid_or_one(model: &Model) -> f64 {
-    // The bar shows solid left relative to the particles' initial mass.
-    let m0: f64 = model.particles().mass0().iter().sum();
-    if m0 > 0.0 {
-        m0
-    } else {
-        1.0
     }
 }
 
@@ -1047,11 +1039,11 @@ fn run_loop(
             }
             None => advance_schedule(&model, &mut st, &sched),
         }
-        progress.update(&model, &info, false);
+        progress.update(&model, &info, st.solid0, false);
         last_info = Some(info);
     }
     if let Some(info) = &last_info {
-        progress.update(&model, info, true);
+        progress.update(&model, info, st.solid0, true);
     }
     progress.finish();
 
@@ -1075,9 +1067,9 @@ fn run_loop(
     }
     if !opts.quiet {
         tracing::info!(
-            "{}: {:?} at t = {:e} s after {} steps, {:.2} s wall",
+            "{}: {} at t = {:e} s after {} steps, {:.2} s wall",
             loaded.file,
-            summary.verdict,
+            verdict_text(summary.verdict),
             summary.t_end_s,
             summary.steps,
             summary.wall_time_s
@@ -1357,6 +1349,14 @@ fn fail(
     }
     RunError::Numerical {
         summary: Box::new(summary),
+    }
+}
+
+/// `GO` / `NO_GO`, as in `summary.json`.
+pub fn verdict_text(v: Verdict) -> &'static str {
+    match v {
+        Verdict::Go => "GO",
+        Verdict::NoGo => "NO_GO",
     }
 }
 

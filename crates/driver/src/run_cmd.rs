@@ -63,10 +63,7 @@ pub fn run(args: &RunArgs) -> Result<(), RunError> {
     if !args.quiet {
         println!(
             "{} at t = {:e} s ({} steps, {:.1} s wall){}; output in {}",
-            match s.verdict {
-                crate::output::summary::Verdict::Go => "GO",
-                crate::output::summary::Verdict::NoGo => "NO_GO",
-            },
+            crate::run::verdict_text(s.verdict),
             s.t_end_s,
             s.steps,
             s.wall_time_s,

@@ -96,7 +96,11 @@ fn zero_and_negative_sizes() {
     assert_position(&err, line_of(&t, "nx: 0"));
     let t = valid_text().replace("lx: 0.0254", "lx: -0.0254");
     rejected(&t, &[], "grid.lx: must be > 0 m, got -0.0254");
-    rejected(&valid_text(), &["grid.ly=0"], "grid.ly: must be > 0 m, got 0");
+    rejected(
+        &valid_text(),
+        &["grid.ly=0"],
+        "grid.ly: must be > 0 m, got 0",
+    );
 }
 
 #[test]
@@ -106,7 +110,11 @@ fn theta_g_outside_the_unit_interval() {
         let err = rejected(&t, &[], "initial.theta_g: must be in (0, 1)");
         assert_position(&err, line_of(&t, "theta_g"));
     }
-    rejected(&valid_text(), &["initial.theta_g=2"], "initial.theta_g: must be in (0, 1)");
+    rejected(
+        &valid_text(),
+        &["initial.theta_g=2"],
+        "initial.theta_g: must be in (0, 1)",
+    );
 }
 
 #[test]
@@ -118,13 +126,21 @@ fn temperatures_not_positive() {
         &["hot_spots.temperature=-650"],
         "hot_spots[0].temperature: must be > 0 K, got -650",
     );
-    rejected(&valid_text(), &["initial.temperature=-1"], "initial.temperature: must be > 0 K");
+    rejected(
+        &valid_text(),
+        &["initial.temperature=-1"],
+        "initial.temperature: must be > 0 K",
+    );
 }
 
 #[test]
 fn hot_spot_outside_the_domain() {
     let t = valid_text().replace("Cell(i: 10, j: 10)", "Cell(i: 21, j: 10)");
-    let err = rejected(&t, &[], "hot_spots[0].region: cell (21, 10) is outside the grid");
+    let err = rejected(
+        &t,
+        &[],
+        "hot_spots[0].region: cell (21, 10) is outside the grid",
+    );
     assert!(err.contains("valid i is 0..=20"), "{err}");
     assert_position(&err, line_of(&t, "i: 21"));
     rejected(
@@ -139,13 +155,25 @@ fn end_time_not_positive() {
     let t = valid_text().replace("end_time: 0.01", "end_time: 0.0");
     let err = rejected(&t, &[], "end_time: must be > 0 s, got 0");
     assert_position(&err, line_of(&t, "end_time"));
-    rejected(&valid_text(), &["end_time=-1e-3"], "end_time: must be > 0 s");
+    rejected(
+        &valid_text(),
+        &["end_time=-1e-3"],
+        "end_time: must be > 0 s",
+    );
 }
 
 #[test]
 fn unknown_set_path_and_bad_set_value() {
-    rejected(&valid_text(), &["initial.colour=3"], "no `colour` at `initial`");
-    rejected(&valid_text(), &["hot_spots.temperature=hot"], "invalid value");
+    rejected(
+        &valid_text(),
+        &["initial.colour=3"],
+        "no `colour` at `initial`",
+    );
+    rejected(
+        &valid_text(),
+        &["hot_spots.temperature=hot"],
+        "invalid value",
+    );
     rejected(&valid_text(), &["no_equals_sign"], "--set");
 }
 
@@ -165,8 +193,15 @@ fn existing_output_directory_without_force() {
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("output directory exists"), "{err}");
-    let names: Vec<_> = fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name()).collect();
-    assert_eq!(names, vec![std::ffi::OsString::from("keep.txt")], "nothing written");
+    let names: Vec<_> = fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(
+        names,
+        vec![std::ffi::OsString::from("keep.txt")],
+        "nothing written"
+    );
     // --resume of a directory that is not a run is bad input too.
     let o = ignis()
         .arg("run")

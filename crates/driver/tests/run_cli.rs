@@ -62,11 +62,18 @@ fn fields_bits(path: &Path) -> Vec<(String, Vec<u64>)> {
     let mut r = FileReader::open(path).expect("open fields.nc");
     let mut out = vec![(
         "time".to_owned(),
-        r.read_var_f64("time").unwrap().iter().map(|v| v.to_bits()).collect(),
+        r.read_var_f64("time")
+            .unwrap()
+            .iter()
+            .map(|v| v.to_bits())
+            .collect(),
     )];
     for v in CELL_VARIABLES.iter() {
         let data = r.read_var_f64(&v.name).unwrap();
-        out.push((v.name.to_string(), data.iter().map(|x| x.to_bits()).collect()));
+        out.push((
+            v.name.to_string(),
+            data.iter().map(|x| x.to_bits()).collect(),
+        ));
     }
     out
 }
@@ -118,7 +125,10 @@ fn every_bundled_case_passes_check() {
         "stokes-wall.ron",
         "thermal-explosion.ron",
     ] {
-        assert!(names.iter().any(|n| n == want), "missing bundled case {want}");
+        assert!(
+            names.iter().any(|n| n == want),
+            "missing bundled case {want}"
+        );
     }
     for case in &cases {
         let out = ignis().arg("check").arg(case).output().unwrap();
@@ -142,13 +152,22 @@ fn coarse_hot_spot_far_below_tc_is_no_go_with_files_read_back() {
     assert_eq!(s.verdict, Verdict::NoGo);
     assert!(!s.stopped_early);
     assert_eq!(s.ignition_time_s, None);
-    assert_eq!(s.t_end_s.to_bits(), 0.01f64.to_bits(), "ends exactly at end_time");
+    assert_eq!(
+        s.t_end_s.to_bits(),
+        0.01f64.to_bits(),
+        "ends exactly at end_time"
+    );
     assert!(s.mass_balance_error <= 1e-10, "{}", s.mass_balance_error);
     assert!(s.solid_mass_final_kg_per_m > 0.5 * s.solid_mass_initial_kg_per_m);
     // Exactly the DESIGN keys.
     let json: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    let keys: Vec<&str> = json.as_object().unwrap().keys().map(String::as_str).collect();
+    let keys: Vec<&str> = json
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(String::as_str)
+        .collect();
     let mut want = SUMMARY_KEYS.to_vec();
     want.sort_unstable();
     let mut got = keys.clone();
@@ -180,7 +199,10 @@ fn coarse_hot_spot_far_below_tc_is_no_go_with_files_read_back() {
     ] {
         assert!(out.join(f).is_file(), "missing {f}");
     }
-    assert!(!out.join("checkpoint.bin").exists(), "a finished run keeps no checkpoint");
+    assert!(
+        !out.join("checkpoint.bin").exists(),
+        "a finished run keeps no checkpoint"
+    );
 }
 
 #[test]
@@ -217,7 +239,10 @@ fn coarse_hot_spot_far_above_tc_is_go_and_stops_early() {
     assert_eq!(numrecs(&out.join("fields.nc")), expected);
     // The same run without files gives the same verdict and state.
     let quiet = execute(&case, &RunOptions::default()).unwrap();
-    assert_eq!(without_wall_time(quiet.summary), without_wall_time(s.clone()));
+    assert_eq!(
+        without_wall_time(quiet.summary),
+        without_wall_time(s.clone())
+    );
 }
 
 #[test]
@@ -234,7 +259,10 @@ fn library_runs_in_parallel_threads_agree_with_a_serial_run() {
         })
         .collect();
     for h in handles {
-        assert_eq!(without_wall_time(h.join().unwrap()), without_wall_time(serial.clone()));
+        assert_eq!(
+            without_wall_time(h.join().unwrap()),
+            without_wall_time(serial.clone())
+        );
     }
 }
 
@@ -256,11 +284,19 @@ fn killed_run_leaves_readable_files_and_resume_equals_uninterrupted() {
 
     // Start the same run and SIGKILL it once a checkpoint beyond t = 0 exists.
     let mut c = ignis();
-    c.arg("run").arg(hotspot()).arg("--out").arg(&cut).arg("--quiet");
+    c.arg("run")
+        .arg(hotspot())
+        .arg("--out")
+        .arg(&cut)
+        .arg("--quiet");
     for s in killable() {
         c.arg("--set").arg(s);
     }
-    let mut child = c.stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
+    let mut child = c
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
     let start = Instant::now();
     loop {
         if numrecs(&cut.join("fields.nc")) >= 8 {
@@ -270,7 +306,10 @@ fn killed_run_leaves_readable_files_and_resume_equals_uninterrupted() {
             start.elapsed() < Duration::from_secs(120),
             "the run did not write 8 records in time"
         );
-        assert!(child.try_wait().unwrap().is_none(), "the run finished before it was killed");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run finished before it was killed"
+        );
         std::thread::sleep(Duration::from_millis(5));
     }
     child.kill().unwrap(); // SIGKILL
@@ -302,8 +341,14 @@ fn killed_run_leaves_readable_files_and_resume_equals_uninterrupted() {
     let a = read_summary(&whole.join("summary.json")).unwrap();
     let b = read_summary(&cut.join("summary.json")).unwrap();
     assert_eq!(without_wall_time(a), without_wall_time(b));
-    assert_eq!(fields_bits(&whole.join("fields.nc")), fields_bits(&cut.join("fields.nc")));
-    assert_eq!(all_vars(&whole.join("particles.nc")), all_vars(&cut.join("particles.nc")));
+    assert_eq!(
+        fields_bits(&whole.join("fields.nc")),
+        fields_bits(&cut.join("fields.nc"))
+    );
+    assert_eq!(
+        all_vars(&whole.join("particles.nc")),
+        all_vars(&cut.join("particles.nc"))
+    );
     assert_eq!(
         fs::read_to_string(whole.join("history.csv")).unwrap(),
         fs::read_to_string(cut.join("history.csv")).unwrap()
