@@ -81,7 +81,8 @@ pub struct Budgets {
     /// Cumulative kinetic energy of the gas destroyed by the upwind transport of
     /// momentum and returned to the gas enthalpy (total-energy consistency), J/m.
     pub kinetic_dissipation: f64,
-    /// Cumulative enthalpy that has left through the boundaries (net), J/m.
+    /// Cumulative enthalpy that has left through the boundaries (net; gas flux plus the
+    /// enthalpy of solid particles leaving through pressure sides), J/m.
     pub enthalpy_outflow: f64,
     /// Initial enthalpy content, J/m.
     pub enthalpy_initial: f64,
@@ -169,6 +170,10 @@ const MASS_FLOOR: f64 = 1e-14;
 struct Work {
     // cells
     ms: Vec<f64>,
+    burn_px: Vec<f64>,
+    burn_py: Vec<f64>,
+    mst: Vec<f64>,
+    ms1t: Vec<f64>,
     ts: Vec<f64>,
     usx: Vec<f64>,
     usy: Vec<f64>,
@@ -247,6 +252,10 @@ impl Work {
         let fy = || vec![0.0; nyf];
         Self {
             ms: c(),
+            burn_px: c(),
+            burn_py: c(),
+            mst: c(),
+            ms1t: c(),
             ts: c(),
             usx: c(),
             usy: c(),
@@ -567,6 +576,7 @@ impl Model {
         self.solid.gather(
             &self.grid,
             &mut self.w.ms,
+            &mut self.w.mst,
             &mut self.w.ts,
             &mut self.w.usx,
             &mut self.w.usy,
@@ -579,7 +589,11 @@ impl Model {
             let tg = self.gas.temperature[c];
             let mg = self.gas.mass[c];
             let ms = self.w.ms[c];
-            let ts = if ms > 0.0 { self.w.ts[c] } else { tg };
+            let ts = if self.w.mst[c] > 0.0 {
+                self.w.ts[c]
+            } else {
+                tg
+            };
             let rg = m.gas_density(p, tg);
             let rs = m.solid_density(p, ts);
             self.view.theta_g[c] = mg / (rg * v);
@@ -637,6 +651,7 @@ impl Model {
         self.solid.gather(
             &self.grid,
             &mut self.w.ms,
+            &mut self.w.mst,
             &mut self.w.ts,
             &mut self.w.usx,
             &mut self.w.usy,
@@ -708,7 +723,8 @@ impl Model {
             let p = self.gas.pressure[c];
             let mg = self.gas.mass[c];
             let tg = self.gas.temperature[c];
-            let ms = w.ms[c];
+            // Nearest-cell solid (see solid.rs): what the particles of this cell hold.
+            let ms = w.mst[c];
             let ts = if ms > 0.0 { w.ts[c] } else { tg };
             let theta_s = (ms / (m.solid_density(p, ts) * v)).clamp(0.0, 1.0);
             let theta_g = (mg / (m.gas_density(p, tg) * v)).clamp(0.0, 1.0);
@@ -716,11 +732,14 @@ impl Model {
             let qg = self.heat_gas[c];
             let active = ms > 0.0 || qs != 0.0 || qg != 0.0;
             if !active || ms + mg <= 0.0 {
-                w.ms1[c] = ms;
+                w.ms1[c] = w.ms[c];
+                w.ms1t[c] = ms;
                 w.mg1[c] = mg;
                 w.ts1[c] = ts;
                 w.tg1[c] = tg;
                 w.burnt[c] = 0.0;
+                w.burn_px[c] = 0.0;
+                w.burn_py[c] = 0.0;
                 w.kx[c] = 0.0;
                 w.rate[c] = 0.0;
                 w.qs[c] = 0.0;
@@ -758,7 +777,9 @@ impl Model {
                         message: e.to_string(),
                     }
                 })?;
-            w.ms1[c] = out.solid_mass;
+            w.ms1t[c] = out.solid_mass;
+            // The smooth solid mass of the pressure equation loses the same fraction.
+            w.ms1[c] = w.ms[c] * (out.solid_mass / ms);
             w.mg1[c] = out.gas_mass;
             w.ts1[c] = out.solid_temperature;
             w.tg1[c] = out.gas_temperature;
@@ -786,6 +807,8 @@ impl Model {
                 w.max_dtemp = w.max_dtemp.max(rel(out.gas_temperature, tg));
             }
             w.qs[c] = out.source_energy;
+            w.burn_px[c] = out.burnt_mass * w.usx[c];
+            w.burn_py[c] = out.burnt_mass * w.usy[c];
             // The new gas carries the solid's momentum (4), (5).
             let mg1 = out.gas_mass;
             if mg1 > 0.0 {
@@ -817,7 +840,7 @@ impl Model {
             // The pressure work of the step heats the gas; the stiff exchange passes
             // the fraction share_s = f Cs/(Cs + Cg), f = 1 − e^{−k Δt (1/Cs + 1/Cg)},
             // to the solid (exact for frozen k: no overshoot, energy conserved).
-            let cs = w.ms1[c] * m.cp_solid;
+            let cs = w.ms1t[c] * m.cp_solid;
             let cg = w.mg1[c] * m.cp_gas;
             w.share_s[c] = if cs > 0.0 && cg > 0.0 && w.kx[c] > 0.0 {
                 let f = -(-w.kx[c] * dt * (1.0 / cs + 1.0 / cg)).exp_m1();
@@ -1290,7 +1313,7 @@ impl Model {
                 let share = w.share_s[c];
                 let h = w.mg1[c] * m.gas_enthalpy(w.tg1[c]) - dt * net_h + heat * (1.0 - share);
                 let ts_new = if share > 0.0 {
-                    w.ts1[c] + heat * share / (w.ms1[c] * m.cp_solid)
+                    w.ts1[c] + heat * share / (w.ms1t[c] * m.cp_solid)
                 } else {
                     w.ts1[c]
                 };
@@ -1315,7 +1338,7 @@ impl Model {
                 let (vol_s, dvs) = if ms > floor {
                     let rs = m.solid_density(p, ts_new);
                     let dtdp = if share > 0.0 {
-                        w.theta_g0[c] * v * share / (w.ms1[c] * m.cp_solid)
+                        w.theta_g0[c] * v * share / (w.ms1t[c] * m.cp_solid)
                     } else {
                         0.0
                     };
@@ -1495,8 +1518,8 @@ impl Model {
         let w = &self.w;
         let mut frac = 0.0f64;
         for c in 0..self.grid.n_cells() {
-            if w.ms[c] > 0.0 {
-                frac = frac.max(w.burnt[c] / w.ms[c]);
+            if w.mst[c] > 0.0 {
+                frac = frac.max(w.burnt[c] / w.mst[c]);
             }
             self.view.reaction_rate[c] = w.rate[c];
         }
@@ -1507,6 +1530,7 @@ impl Model {
             dt,
             self.time,
             &w.ms,
+            &w.mst,
             &w.burnt,
             &w.ts,
             &w.ts_new,
@@ -1533,17 +1557,24 @@ impl Model {
                 } else {
                     0.0
                 };
-            if dm != 0.0 || dh != 0.0 {
+            let dpx = sink.momentum_x[c] - self.w.burn_px[c];
+            let dpy = sink.momentum_y[c] - self.w.burn_py[c];
+            if dm != 0.0 || dh != 0.0 || dpx != 0.0 || dpy != 0.0 {
                 let mg = self.gas.mass[c];
                 let h = mg * m.gas_enthalpy(self.gas.temperature[c]) + dh;
+                let px = mg * self.gas.velocity_x[c] + dpx;
+                let py = mg * self.gas.velocity_y[c] + dpy;
                 let mg1 = mg + dm;
                 if mg1 > 0.0 {
                     self.gas.mass[c] = mg1;
                     self.gas.temperature[c] = m.gas_temperature(h / mg1);
+                    self.gas.velocity_x[c] = px / mg1;
+                    self.gas.velocity_y[c] = py / mg1;
                 }
             }
         }
         self.budgets.solid_outflow += sink.outflow;
+        self.budgets.enthalpy_outflow += sink.outflow_enthalpy;
         (frac, sec_burn, sec_p2g)
     }
 

@@ -1,7 +1,18 @@
-//! The solid phase as the coupled step sees it: ignis-pic particles and transfers,
-//! gathered to cells (node → cell with the conservative ¼-sharing of
-//! [`ignis_pic::Transfer::nodes_to_cells`]) and updated back through nodal increments
-//! that conserve momentum and enthalpy exactly (the transpose of that sharing).
+//! The solid phase as the coupled step sees it: ignis-pic particles and transfers.
+//!
+//! Two cell views of the same particles:
+//! - *smooth* (node → cell with the conservative sharing of
+//!   [`ignis_pic::Transfer::nodes_to_cells`]): mass and momentum for the volume
+//!   fraction, the drag and the pressure equation, so that θs does not jump when a
+//!   particle crosses a cell edge; velocity increments go back to the nodes through the
+//!   transpose of that sharing (momentum exact);
+//! - *nearest cell* ([`ignis_pic::Transfer::particles_to_cells`]): mass and temperature
+//!   for the exchange, the reaction and the heat sources; temperature increments go back
+//!   to the particles of the same cell ([`ignis_pic::Particles::add_cell_temperature_increment`]),
+//!   the burn uses the same cells ([`ignis_pic::BurnRate::PerCell`]), so enthalpy and
+//!   burnt mass are exact and a hot spot keeps its heat (a node round trip would smear
+//!   every temperature increment over 3 × 3 cells each step — a numerical conduction
+//!   the model does not have).
 
 use ignis_grid::{Boundaries, Grid, Side};
 use ignis_laws::Material;
@@ -19,8 +30,14 @@ pub(crate) struct Sink<'a> {
     pub mass: &'a [f64],
     /// Its enthalpy `Σ Δm hs(T_p)`, J/m.
     pub enthalpy: &'a [f64],
+    /// Its momentum `Σ Δm u_p`, x, kg/(m s) per m.
+    pub momentum_x: &'a [f64],
+    /// Its momentum, y.
+    pub momentum_y: &'a [f64],
     /// Total solid mass that left through open boundaries, kg/m.
     pub outflow: f64,
+    /// Its enthalpy `Σ m_p hs(T_p)`, J/m.
+    pub outflow_enthalpy: f64,
     /// Wall-clock seconds in the particle burn and in the end-of-step P2G (0 unless
     /// timed).
     pub seconds_burn: f64,
@@ -35,6 +52,7 @@ pub(crate) struct SolidPhase {
     pic: Transfer,
     nodes: NodeFields,
     cells: CellFields,
+    near: CellFields,
     burn: CellSums,
     out: CellSums,
     nodes_valid: bool,
@@ -44,14 +62,16 @@ pub(crate) struct SolidPhase {
     /// Final nodal velocity and temperature.
     fvx: Vec<f64>,
     fvy: Vec<f64>,
-    ft: Vec<f64>,
     /// Cell velocity u* (node → cell of the predictor).
     cvx: Vec<f64>,
     cvy: Vec<f64>,
     rate: Vec<f64>,
     rho: Vec<f64>,
+    dtc: Vec<f64>,
     sink_mass: Vec<f64>,
     sink_enthalpy: Vec<f64>,
+    sink_px: Vec<f64>,
+    sink_py: Vec<f64>,
 }
 
 impl SolidPhase {
@@ -84,6 +104,7 @@ impl SolidPhase {
             pic,
             nodes: NodeFields::new(grid),
             cells: CellFields::new(grid),
+            near: CellFields::new(grid),
             burn: CellSums::new(grid),
             out: CellSums::new(grid),
             nodes_valid: false,
@@ -91,13 +112,15 @@ impl SolidPhase {
             nvy: vec![0.0; nn],
             fvx: vec![0.0; nn],
             fvy: vec![0.0; nn],
-            ft: vec![0.0; nn],
             cvx: vec![0.0; n],
             cvy: vec![0.0; n],
             rate: vec![0.0; n],
             rho: vec![0.0; n],
+            dtc: vec![0.0; n],
             sink_mass: vec![0.0; n],
             sink_enthalpy: vec![0.0; n],
+            sink_px: vec![0.0; n],
+            sink_py: vec![0.0; n],
         };
         s.particles_to_grid(grid);
         Ok(s)
@@ -118,14 +141,17 @@ impl SolidPhase {
         }
         self.pic.particles_to_grid(&self.particles, &mut self.nodes);
         self.pic.nodes_to_cells(&self.nodes, &mut self.cells);
+        self.pic.particles_to_cells(&self.particles, &mut self.near);
         self.nodes_valid = true;
     }
 
-    /// Cell solid mass, temperature and velocity from the last P2G.
+    /// Cell solid mass (smooth), velocity (smooth), nearest-cell mass and temperature,
+    /// from the last P2G.
     pub(crate) fn gather(
         &mut self,
         grid: &Grid,
         ms: &mut [f64],
+        mst: &mut [f64],
         ts: &mut [f64],
         usx: &mut [f64],
         usy: &mut [f64],
@@ -135,14 +161,19 @@ impl SolidPhase {
             let m = self.cells.mass[c];
             ms[c] = m;
             if m > 0.0 {
-                ts[c] = self.cells.temperature[c];
                 usx[c] = self.cells.momentum_x[c] / m;
                 usy[c] = self.cells.momentum_y[c] / m;
             } else {
-                ts[c] = 0.0;
                 usx[c] = 0.0;
                 usy[c] = 0.0;
             }
+            let mn = self.near.mass[c];
+            mst[c] = mn;
+            ts[c] = if mn > 0.0 {
+                self.near.temperature[c]
+            } else {
+                0.0
+            };
         }
     }
 
@@ -206,6 +237,7 @@ impl SolidPhase {
         dt: f64,
         time: f64,
         ms_old: &[f64],
+        ms_near: &[f64],
         burnt: &[f64],
         ts_old: &[f64],
         ts_new: &[f64],
@@ -219,11 +251,16 @@ impl SolidPhase {
         let since = |t: Option<std::time::Instant>| t.map_or(0.0, |t| t.elapsed().as_secs_f64());
         self.sink_mass.fill(0.0);
         self.sink_enthalpy.fill(0.0);
+        self.sink_px.fill(0.0);
+        self.sink_py.fill(0.0);
         if self.is_empty() {
             return Sink {
                 mass: &self.sink_mass,
                 enthalpy: &self.sink_enthalpy,
+                momentum_x: &self.sink_px,
+                momentum_y: &self.sink_py,
                 outflow: 0.0,
+                outflow_enthalpy: 0.0,
                 seconds_burn: 0.0,
                 seconds_p2g: 0.0,
             };
@@ -232,7 +269,7 @@ impl SolidPhase {
         let share = |i: usize, n: usize| if i == 0 || i == n { 1.0 } else { 0.5 };
         for n in 0..grid.n_nodes() {
             let (i, j) = grid.node_ij(n);
-            let (mut dux, mut duy, mut dtt) = (0.0, 0.0, 0.0);
+            let (mut dux, mut duy) = (0.0, 0.0);
             // Cells around the node, each with the node's share in it.
             for (ci, cj) in [
                 (i.wrapping_sub(1), j.wrapping_sub(1)),
@@ -246,7 +283,6 @@ impl SolidPhase {
                         let w = share(i, nx) * share(j, ny);
                         dux += w * (usx_new[c] - self.cvx[c]);
                         duy += w * (usy_new[c] - self.cvy[c]);
-                        dtt += w * (ts_new[c] - ts_old[c]);
                     }
                 }
             }
@@ -257,7 +293,6 @@ impl SolidPhase {
                 self.fvx[n] = self.nvx[n] + dux;
                 self.fvy[n] = self.nvy[n] + duy;
             }
-            self.ft[n] = self.nodes.temperature[n] + dtt;
         }
         // Walls: zero normal velocity of the solid; a moving wall prescribes the
         // tangential velocity of the phases it drives.
@@ -287,7 +322,8 @@ impl SolidPhase {
         // Burn at the per-cell rate that removes the fraction the exchange burnt.
         let mut any_burn = false;
         for c in 0..grid.n_cells() {
-            let m = ms_old[c];
+            let m = ms_near[c];
+            self.dtc[c] = if m > 0.0 { ts_new[c] - ts_old[c] } else { 0.0 };
             self.rate[c] = if m > 0.0 && burnt[c] > 0.0 {
                 any_burn = true;
                 let left = 1.0 - burnt[c] / m;
@@ -312,10 +348,13 @@ impl SolidPhase {
             );
         }
         let seconds_burn = since(t_burn);
+        // Temperature increments to the particles of each cell, before they move.
+        self.particles
+            .add_cell_temperature_increment(grid, &self.dtc);
         let update = NodeUpdate {
             velocity_x: &self.fvx,
             velocity_y: &self.fvy,
-            temperature: Some(&self.ft),
+            temperature: None,
         };
         self.pic
             .grid_to_particles(&mut self.particles, &self.nodes, &update, dt, &mut self.out);
@@ -339,12 +378,19 @@ impl SolidPhase {
             let m = self.burn.mass[c];
             self.sink_mass[c] = m;
             self.sink_enthalpy[c] = hf * m + cp * (self.burn.mass_temperature[c] - tf * m);
+            self.sink_px[c] = self.burn.momentum_x[c];
+            self.sink_py[c] = self.burn.momentum_y[c];
         }
         let outflow: f64 = self.out.mass.iter().sum();
+        let outflow_mt: f64 = self.out.mass_temperature.iter().sum();
+        let outflow_enthalpy = hf * outflow + cp * (outflow_mt - tf * outflow);
         Sink {
             mass: &self.sink_mass,
             enthalpy: &self.sink_enthalpy,
+            momentum_x: &self.sink_px,
+            momentum_y: &self.sink_py,
             outflow,
+            outflow_enthalpy,
             seconds_burn,
             seconds_p2g,
         }

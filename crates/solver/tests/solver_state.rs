@@ -129,3 +129,33 @@ fn heat_source_energy_enters_the_budget() {
     assert!(ts > 302.0 && ts < 304.0, "{ts}");
     model.clear_heat_sources();
 }
+
+#[test]
+fn budgets_close_with_solid_leaving_through_a_pressure_side() {
+    // Mixture streaming at 20 m/s (no slip) out through the right side: particles leave
+    // and take their mass and enthalpy with them (solid_outflow, enthalpy_outflow).
+    let m = material();
+    let grid = Grid::new(8, 1, 8e-3, 1e-3, [0.0, 0.0]).unwrap();
+    let (p, t) = (1e6, 300.0);
+    let mut b = pressure_box(p, t);
+    b.bottom = BoundaryCondition::Wall;
+    b.top = BoundaryCondition::Wall;
+    let params = Params {
+        reaction: ignis_solver::ReactionModel::Inert,
+        ..Params::default()
+    };
+    let mut model = mixture_model(grid, b, m, params, 0.5, p, t, [20.0, 0.0], [20.0, 0.0], 2);
+    let b0 = model.budgets();
+    let mut dt: f64 = 1e-8;
+    while model.budgets().solid_outflow < 0.2 * b0.solid_mass {
+        dt = model.step(dt).unwrap().dt_next;
+        assert!(model.time() < 1e-3, "no outflow");
+    }
+    let b1 = model.budgets();
+    let mass = b1.solid_mass + b1.gas_mass + b1.solid_outflow + b1.gas_outflow;
+    let mass_err = (mass - b0.solid_mass - b0.gas_mass).abs() / (b0.solid_mass + b0.gas_mass);
+    let energy_err = b1.energy_imbalance().abs() / b0.enthalpy;
+    // Round-off budgets (1e-12 relative).
+    assert!(mass_err <= 1e-12, "mass {mass_err:e}");
+    assert!(energy_err <= 1e-12, "energy {energy_err:e}");
+}
