@@ -207,3 +207,27 @@ fn shock_tube_second_order_option() {
     // The limited reconstruction must be at least as accurate as upwind.
     assert!(r.l1 <= up.l1);
 }
+
+/// Finer convergence study (not in CI: ~1 min in the dev profile). Run with
+/// `cargo test -p ignis-solver --test solver_shock_tube -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn shock_tube_convergence_study() {
+    let m = material();
+    let rho_l = m.gas_density(1e6, 500.0);
+    let mut prev = f64::INFINITY;
+    for n in [400, 800, 1600, 3200] {
+        for adv in [Advection::Upwind, Advection::VanLeer] {
+            let r = run(n, adv);
+            eprintln!(
+                "{n} cells {adv:?}: L1/ρL = {:.5}, shock off by {:.2} cells",
+                r.l1 / rho_l,
+                r.shock_error_cells
+            );
+            if adv == Advection::Upwind {
+                assert!(r.l1 < prev);
+                prev = r.l1;
+            }
+        }
+    }
+}
