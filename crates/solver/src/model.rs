@@ -170,6 +170,10 @@ const MASS_FLOOR: f64 = 1e-14;
 struct Work {
     // cells
     ms: Vec<f64>,
+    ulx: Vec<f64>,
+    uly: Vec<f64>,
+    kel: Vec<f64>,
+    hg1: Vec<f64>,
     burn_px: Vec<f64>,
     burn_py: Vec<f64>,
     mst: Vec<f64>,
@@ -252,6 +256,10 @@ impl Work {
         let fy = || vec![0.0; nyf];
         Self {
             ms: c(),
+            ulx: c(),
+            uly: c(),
+            kel: c(),
+            hg1: c(),
             burn_px: c(),
             burn_py: c(),
             mst: c(),
@@ -835,6 +843,7 @@ impl Model {
         for c in 0..g.n_cells() {
             let p = self.gas.pressure[c];
             w.rho_g[c] = m.gas_density(p, w.tg1[c]);
+            w.hg1[c] = m.gas_enthalpy(w.tg1[c]);
             w.rho_s[c] = m.solid_density(p, w.ts1[c]);
             w.theta_g0[c] = (w.mg1[c] / (w.rho_g[c] * v)).clamp(0.0, 1.0);
             // The pressure work of the step heats the gas; the stiff exchange passes
@@ -991,8 +1000,15 @@ impl Model {
                 let pr = face_p(i + 1 < nx, c + 1, Side::Right);
                 let pb = face_p(j > 0, c.wrapping_sub(nx), Side::Bottom);
                 let pt = face_p(j + 1 < ny, c + nx, Side::Top);
-                w.gpx[c] = (pr - pl) / dx;
-                w.gpy[c] = (pt - pb) / dy;
+                let (gx, gy) = ((pr - pl) / dx, (pt - pb) / dy);
+                w.gpx[c] = gx;
+                w.gpy[c] = gy;
+                // Lagrangian gas velocity and its kinetic energy, for the face fluxes.
+                let ux = w.uhgx[c] - w.beta_g[c] * gx;
+                let uy = w.uhgy[c] - w.beta_g[c] * gy;
+                w.ulx[c] = ux;
+                w.uly[c] = uy;
+                w.kel[c] = 0.5 * (ux * ux + uy * uy);
             }
         }
         w.out_gas = 0.0;
@@ -1019,7 +1035,6 @@ impl Model {
         #[allow(clippy::too_many_arguments)]
         fn interior(
             w: &Work,
-            m: &Material,
             lo: usize,
             hi: usize,
             axis: usize,
@@ -1068,7 +1083,7 @@ impl Model {
                 w.ms1[hi] / v - if advect2 { 0.5 * ss_hi } else { 0.0 }
             };
             let fg = area * ug * qg;
-            let hg = m.gas_enthalpy(w.tg1[up_g]);
+            let hg = w.hg1[up_g];
             let fs = area * us * qs;
             let coef = dt * area / d
                 * (bg * qg / (0.5 * (w.rho_g[lo] + w.rho_g[hi]))
@@ -1078,9 +1093,9 @@ impl Model {
                 us,
                 fg,
                 fh: fg * hg,
-                fmx: fg * w.ugx_lag(up_g),
-                fmy: fg * w.ugy_lag(up_g),
-                fk: fg * w.ke_lag(up_g),
+                fmx: fg * w.ulx[up_g],
+                fmy: fg * w.uly[up_g],
+                fk: fg * w.kel[up_g],
                 fs,
                 coef,
             }
@@ -1091,18 +1106,7 @@ impl Model {
             for i in 0..=nx {
                 let f = g.xface(i, j);
                 if i > 0 && i < nx {
-                    let o = interior(
-                        w,
-                        &m,
-                        g.cell(i - 1, j),
-                        g.cell(i, j),
-                        0,
-                        dy,
-                        dx,
-                        dt,
-                        v,
-                        advect2,
-                    );
+                    let o = interior(w, g.cell(i - 1, j), g.cell(i, j), 0, dy, dx, dt, v, advect2);
                     w.uxg[f] = o.ug;
                     w.uxs[f] = o.us;
                     w.fxg[f] = o.fg;
@@ -1143,18 +1147,7 @@ impl Model {
             for i in 0..nx {
                 let f = g.yface(i, j);
                 if j > 0 && j < ny {
-                    let o = interior(
-                        w,
-                        &m,
-                        g.cell(i, j - 1),
-                        g.cell(i, j),
-                        1,
-                        dx,
-                        dy,
-                        dt,
-                        v,
-                        advect2,
-                    );
+                    let o = interior(w, g.cell(i, j - 1), g.cell(i, j), 1, dx, dy, dt, v, advect2);
                     w.uyg[f] = o.ug;
                     w.uys[f] = o.us;
                     w.fyg[f] = o.fg;
@@ -1237,7 +1230,7 @@ impl Model {
             let ug = n * uhg - w.beta_g[c] * dpn;
             let us = n * uhs - w.beta_s[c] * dpn;
             let (qg, hg) = if ug >= 0.0 {
-                (w.mg1[c] / v, m.gas_enthalpy(w.tg1[c]))
+                (w.mg1[c] / v, w.hg1[c])
             } else {
                 // Inflow takes the boundary state at the cell's gas fraction.
                 let theta = if w.mg1[c] > floor { w.theta_g0[c] } else { 1.0 };
@@ -1256,9 +1249,9 @@ impl Model {
                 us,
                 fg,
                 fh: fg * hg,
-                fmx: fg * w.ugx_lag(c),
-                fmy: fg * w.ugy_lag(c),
-                fk: fg * w.ke_lag(c),
+                fmx: fg * w.ulx[c],
+                fmy: fg * w.uly[c],
+                fk: fg * w.kel[c],
                 fs,
                 coef,
             }
@@ -1311,7 +1304,7 @@ impl Model {
                 w.diss[c] = diss;
                 let heat = work + diss;
                 let share = w.share_s[c];
-                let h = w.mg1[c] * m.gas_enthalpy(w.tg1[c]) - dt * net_h + heat * (1.0 - share);
+                let h = w.mg1[c] * w.hg1[c] - dt * net_h + heat * (1.0 - share);
                 let ts_new = if share > 0.0 {
                     w.ts1[c] + heat * share / (w.ms1t[c] * m.cp_solid)
                 } else {
@@ -1646,24 +1639,5 @@ impl Model {
             consider(dt * p.max_pressure_change / max_dp, DtLimit::PressureChange);
         }
         best
-    }
-}
-
-impl Work {
-    /// Lagrangian (end-of-step, before transport) gas velocity x of cell `c`.
-    #[inline]
-    fn ugx_lag(&self, c: usize) -> f64 {
-        self.uhgx[c] - self.beta_g[c] * self.gpx[c]
-    }
-    /// Lagrangian gas velocity y of cell `c`.
-    #[inline]
-    fn ugy_lag(&self, c: usize) -> f64 {
-        self.uhgy[c] - self.beta_g[c] * self.gpy[c]
-    }
-    /// Specific kinetic energy of the Lagrangian gas velocity of cell `c`.
-    #[inline]
-    fn ke_lag(&self, c: usize) -> f64 {
-        let (u, v) = (self.ugx_lag(c), self.ugy_lag(c));
-        0.5 * (u * u + v * v)
     }
 }
