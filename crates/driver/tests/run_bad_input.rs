@@ -202,6 +202,27 @@ fn existing_output_directory_without_force() {
         vec![std::ffi::OsString::from("keep.txt")],
         "nothing written"
     );
+    // With --force the run goes ahead; files that are not ignis's are left alone.
+    let o = ignis()
+        .arg("run")
+        .arg(root().join("cases/hotspot-2pct.ron"))
+        .arg("--out")
+        .arg(&out)
+        .arg("--force")
+        .arg("--quiet")
+        .args(["--set", "grid.nx=5", "--set", "grid.ny=5"])
+        .args([
+            "--set",
+            "hot_spots.region=Cell(i: 2, j: 2)",
+            "--set",
+            "end_time=2e-5",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("summary.json").is_file());
+    assert_eq!(fs::read_to_string(out.join("keep.txt")).unwrap(), "mine");
+    fs::remove_file(out.join("case.ron")).unwrap();
     // --resume of a directory that is not a run is bad input too.
     let o = ignis()
         .arg("run")
