@@ -217,6 +217,11 @@ pub struct Numerics {
     pub initial_dt: Option<f64>,
     /// Upper bound on every time step (s), > 0. Default `None` (no bound).
     pub max_dt: Option<f64>,
+    /// Smallest acceptable time step (s), > 0: when the solver recommends less (a collapsing
+    /// Δt), the run fails (exit 3) instead of crawling on. Default 1e-15.
+    pub min_dt: f64,
+    /// Largest number of steps; more is a failure (exit 3). Default `None` (no limit).
+    pub max_steps: Option<u64>,
     /// How many times a rejected step is retried with half the Δt before the run fails
     /// (exit 3), in 0..=60. Default 12.
     pub max_retries: u32,
@@ -231,6 +236,8 @@ impl Default for Numerics {
             particles_per_cell: 2,
             initial_dt: None,
             max_dt: None,
+            min_dt: 1e-15,
+            max_steps: None,
             max_retries: 12,
             solver: Params::default(),
         }
@@ -466,6 +473,7 @@ impl Case {
         if let Some(dt) = n.max_dt {
             v.positive("numerics.max_dt", dt, "s");
         }
+        v.positive("numerics.min_dt", n.min_dt, "s");
         v.check(n.max_retries <= 60, "numerics.max_retries", || {
             format!("must be in 0..=60, got {}", n.max_retries)
         });

@@ -40,7 +40,9 @@
 //!    heat sources are on for a step iff it starts before the hot spot's heating time, so no
 //!    step straddles it. A rejected step ([`ignis_solver::StepError`]; the state is unchanged)
 //!    is retried with half the Δt, at most `numerics.max_retries` times; then the run fails
-//!    (exit 3) with a diagnostic naming time, cell, quantity and value.
+//!    (exit 3) with a diagnostic naming time, cell, quantity and value. A recommended Δt
+//!    below `numerics.min_dt` (a collapsing time step) or more than `numerics.max_steps` steps
+//!    also end the run with exit 3 (quantity `time_step`), so that a study never hangs.
 //! 4. After each step: the verdict (GO once the solid mass is below `verdict.solid_fraction` of
 //!    the initial solid mass; stop if `verdict.stop_on_go`), output records and pictures due,
 //!    a history row every `output.history_every` steps (and at every record and at the end),
@@ -999,7 +1001,7 @@ fn run_loop(
                         &mut st,
                         sinks.as_mut(),
                         loaded,
-                        e,
+                        Failed::Step(e),
                         dt,
                         tries,
                         wall,
@@ -1008,6 +1010,19 @@ fn run_loop(
             }
         };
         st.dt_next = info.dt_next;
+        let stalled = if info.dt_next.is_nan() || info.dt_next < case.numerics.min_dt {
+            Some(format!(
+                "the recommended time step {:e} s ({:?}) is below numerics.min_dt = {:e} s",
+                info.dt_next, info.limit, case.numerics.min_dt
+            ))
+        } else if case.numerics.max_steps.is_some_and(|m| model.steps() >= m) {
+            Some(format!(
+                "numerics.max_steps = {} steps reached",
+                model.steps()
+            ))
+        } else {
+            None
+        };
         st.limiter = format!("{:?}", info.limit);
         st.max_tg = st.max_tg.max(max_of(&model.gas().temperature));
         st.max_ts = st.max_ts.max(max_solid_temperature(&model));
@@ -1038,6 +1053,23 @@ fn run_loop(
                 }
             }
             None => advance_schedule(&model, &mut st, &sched),
+        }
+        if let (Some(message), false) = (stalled, finished) {
+            progress.finish();
+            let e = Stall {
+                message,
+                dt: info.dt_next,
+            };
+            return Err(fail(
+                &model,
+                &mut st,
+                sinks.as_mut(),
+                loaded,
+                Failed::Stall(e),
+                info.dt,
+                0,
+                wall,
+            ));
         }
         progress.update(&model, &info, st.solid0, false);
         last_info = Some(info);
@@ -1300,11 +1332,25 @@ fn fail(
     st: &mut LoopState,
     sinks: Option<&mut Sinks>,
     loaded: &LoadedCase,
-    e: StepError,
+    e: Failed,
     dt: f64,
     tries: u32,
     wall: Instant,
 ) -> RunError {
+    let e = match e {
+        Failed::Step(e) => e,
+        Failed::Stall(s) => {
+            let failure = Failure {
+                time_s: model.time(),
+                step: model.steps(),
+                cell: None,
+                quantity: "time_step".to_owned(),
+                value: s.dt,
+                message: s.message,
+            };
+            return finish_failure(model, st, sinks, loaded, failure, dt, wall);
+        }
+    };
     let nx = model.grid().nx();
     let ij = |c: usize| Some([c % nx, c / nx]);
     let (cell, quantity, value) = match &e {
@@ -1332,6 +1378,32 @@ fn fail(
             tries + 1
         ),
     };
+    finish_failure(model, st, sinks, loaded, failure, dt, wall)
+}
+
+/// Why a run cannot go on.
+enum Failed {
+    /// A step rejected more often than allowed.
+    Step(StepError),
+    /// The time step collapsed or the step budget ran out.
+    Stall(Stall),
+}
+
+struct Stall {
+    message: String,
+    dt: f64,
+}
+
+/// The final record, history row and summary of a failed run.
+fn finish_failure(
+    model: &Model,
+    st: &mut LoopState,
+    sinks: Option<&mut Sinks>,
+    loaded: &LoadedCase,
+    failure: Failure,
+    dt: f64,
+    wall: Instant,
+) -> RunError {
     let summary = make_summary(model, st, loaded, wall, Some(failure));
     if let Some(s) = sinks {
         let t = model.time();

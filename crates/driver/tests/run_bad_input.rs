@@ -323,3 +323,35 @@ proptest! {
         let _ = load_case_str("case.ron", &valid_text(), &[set]);
     }
 }
+
+#[test]
+fn collapsing_time_step_and_step_budget_end_the_run_with_exit_3() {
+    for (set, want) in [
+        ("numerics.min_dt=1.0", "is below numerics.min_dt = 1e0 s"),
+        (
+            "numerics.max_steps=Some(3)",
+            "numerics.max_steps = 3 steps reached",
+        ),
+    ] {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("out");
+        let o = ignis()
+            .arg("run")
+            .arg(root().join("cases/hotspot-2pct.ron"))
+            .arg("--out")
+            .arg(&out)
+            .arg("--quiet")
+            .args(["--set", "grid.nx=5", "--set", "grid.ny=5"])
+            .args(["--set", "hot_spots.region=Cell(i: 2, j: 2)", "--set", set])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(3), "{err}");
+        assert!(err.contains(want), "{err}");
+        let s = read_summary(&out.join("summary.json")).unwrap();
+        assert_eq!(s.failure.expect("failure").quantity, "time_step");
+        let r = FileReader::open(out.join("fields.nc")).unwrap();
+        // The initial record and the state at the failure.
+        assert_eq!(r.data_set().num_records(), Some(2));
+    }
+}
