@@ -369,3 +369,30 @@ fn killed_run_leaves_readable_files_and_resume_equals_uninterrupted() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("finished run"));
     assert_eq!(before, fs::read(cut.join("summary.json")).unwrap());
 }
+
+#[test]
+fn stable_set_paths_reach_their_fields() {
+    let c = load_case(
+        &root().join("cases/plate-2spot-sliding.ron"),
+        &[
+            "initial.theta_g=0.05",
+            "initial.temperature=310",
+            "initial.pressure=40e6",
+            "end_time=2e-3",
+            "hot_spots.temperature=777",
+        ],
+    )
+    .unwrap();
+    let k = &c.case;
+    assert_eq!(k.initial.theta_g, 0.05);
+    assert_eq!(k.initial.temperature, 310.0);
+    assert_eq!(k.initial.pressure, 40e6);
+    assert_eq!(k.end_time, 2e-3);
+    assert_eq!(k.hot_spots.len(), 2);
+    assert!(k.hot_spots.iter().all(|h| h.temperature == 777.0), "every hot spot");
+    assert_eq!(c.overrides.len(), 5);
+    // The digest names the effective case: a different override, a different digest.
+    let d = c.with_overrides(&["hot_spots.temperature=778"]).unwrap();
+    assert_ne!(c.sha256, d.sha256);
+    assert_eq!(d.case.hot_spots[1].temperature, 778.0);
+}
