@@ -33,9 +33,11 @@ fn model(n: usize, params: Params) -> (Model, f64) {
         temperature: t,
     });
     let mut model = Model::new(grid, b, m, params, gas, particles).unwrap();
-    // A hot spot in the centre cell so that exchange and reaction do real work.
+    // A heated centre cell so that exchange and reaction do real work (1e11 W/m³: ~25 K
+    // over a whole benchmark, a steady load; a 5e12 source left on burns the cell out and
+    // then runs away, which is not what a step benchmark should time).
     let mut q = vec![0.0; grid.n_cells()];
-    q[grid.cell(n / 2, n / 2)] = 5e12;
+    q[grid.cell(n / 2, n / 2)] = 1e11;
     model.set_heat_sources(&q, &q);
     // Follow the model's own Δt control for a few steps (elastic CFL, or the solid
     // viscous limit on the finest grid), then bench at that Δt.

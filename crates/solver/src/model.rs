@@ -787,7 +787,12 @@ impl Model {
                 })?;
             w.ms1t[c] = out.solid_mass;
             // The smooth solid mass of the pressure equation loses the same fraction.
-            w.ms1[c] = w.ms[c] * (out.solid_mass / ms);
+            w.ms1[c] = if ms > 0.0 {
+                w.ms[c] * (out.solid_mass / ms)
+            } else {
+                // A heat source on a cell without particles of its own: nothing burns.
+                w.ms[c]
+            };
             w.mg1[c] = out.gas_mass;
             w.ts1[c] = out.solid_temperature;
             w.tg1[c] = out.gas_temperature;
@@ -1323,7 +1328,13 @@ impl Model {
                     let drdp = m.gas_density_dp(tg)
                         + m.gas_density_dt(p, tg) * w.theta_g0[c] * v * (1.0 - share)
                             / (mg * m.cp_gas);
-                    (mg / rg, mg * drdp / (rg * rg))
+                    // In a violent expansion (Mg' ≪ θg V ρg) the heat of compression
+                    // can exceed the isothermal response and make this negative; the
+                    // Jacobian is kept SPD with half the consistent adiabatic value
+                    // (the residual stays exact, only the Newton step is affected).
+                    let floor =
+                        0.5 * (1.0 - 1.0 / (m.eos_bg * m.cp_gas)).max(0.0) * m.gas_density_dp(tg);
+                    (mg / rg, mg * drdp.max(floor) / (rg * rg))
                 } else {
                     w.tg_new[c] = w.tg1[c];
                     (mg.max(0.0) / m.gas_density(p, w.tg1[c]), 0.0)
@@ -1335,7 +1346,8 @@ impl Model {
                     } else {
                         0.0
                     };
-                    let drdp = m.solid_density_dp(ts_new) + m.solid_density_dt(p, ts_new) * dtdp;
+                    let drdp = (m.solid_density_dp(ts_new) + m.solid_density_dt(p, ts_new) * dtdp)
+                        .max(0.5 * m.solid_density_dp(ts_new));
                     (ms / rs, ms * drdp / (rs * rs))
                 } else {
                     (0.0, 0.0)
@@ -1540,13 +1552,13 @@ impl Model {
         let m = self.material;
         for c in 0..self.grid.n_cells() {
             let dm = sink.mass[c] - self.w.burnt[c];
-            // The solid prediction (the exchange) removed `burnt` at the cell's start
-            // temperature and gave the remaining mass the new temperature; the
-            // particles did the same with their own masses and temperatures, so the gas
-            // gets what they actually lost minus what the prediction assumed.
+            // The particles of the cell took the new temperature first and then lost
+            // `burnt` (plus any spent particles deleted whole); the cell balance counts
+            // the solid that stays at the new temperature, so the gas gets what the
+            // particles actually gave up beyond `burnt` at the new temperature.
             let dh = sink.enthalpy[c]
                 - if self.w.burnt[c] > 0.0 {
-                    self.w.burnt[c] * m.solid_enthalpy(self.w.ts[c])
+                    self.w.burnt[c] * m.solid_enthalpy(self.w.ts_new[c])
                 } else {
                     0.0
                 };

@@ -63,6 +63,10 @@ pub enum LinearError {
         /// Row (cell) of the pivot, in the permuted ordering.
         row: usize,
     },
+    /// CG met a direction of non-positive curvature (operator or preconditioner not
+    /// positive definite).
+    #[error("conjugate gradient met a non-positive-definite operator")]
+    CgNotPositiveDefinite,
     /// CG did not reach the tolerance.
     #[error("conjugate gradient did not converge: relative residual {residual:e}")]
     NoConvergence {
@@ -429,7 +433,7 @@ impl PressureSystem {
                         residual: rel_residual,
                     })
                 }
-                Err(_) => Err(LinearError::NotPositiveDefinite { row: usize::MAX }),
+                Err(_) => Err(LinearError::CgNotPositiveDefinite),
             }
         }
     }

@@ -336,6 +336,11 @@ impl SolidPhase {
                 0.0
             };
         }
+        // Temperature increments to the particles of each cell, before the burn (so that
+        // burnt and deleted mass leaves at the new temperature, as the cell balance
+        // assumes) and before the particles move.
+        self.particles
+            .add_cell_temperature_increment(grid, &self.dtc);
         self.burn.clear();
         self.out.clear();
         let t_burn = clock();
@@ -348,9 +353,6 @@ impl SolidPhase {
             );
         }
         let seconds_burn = since(t_burn);
-        // Temperature increments to the particles of each cell, before they move.
-        self.particles
-            .add_cell_temperature_increment(grid, &self.dtc);
         let update = NodeUpdate {
             velocity_x: &self.fvx,
             velocity_y: &self.fvy,
