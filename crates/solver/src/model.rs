@@ -589,49 +589,40 @@ impl Model {
             &mut self.w.usx,
             &mut self.w.usy,
         );
-        let mut enthalpy = 0.0;
         let mut ke = 0.0;
         let mut gas_mass = 0.0;
+        let mut gas_h = 0.0;
         for c in 0..self.grid.n_cells() {
             let p = self.gas.pressure[c];
             let tg = self.gas.temperature[c];
             let mg = self.gas.mass[c];
-            let ms = self.w.ms[c];
             let ts = if self.w.mst[c] > 0.0 {
                 self.w.ts[c]
             } else {
                 tg
             };
             let rg = m.gas_density(p, tg);
-            let rs = m.solid_density(p, ts);
             self.view.theta_g[c] = mg / (rg * v);
             self.view.density_gas[c] = rg;
-            self.view.density_solid[c] = rs;
+            self.view.density_solid[c] = m.solid_density(p, ts);
             self.view.temperature_solid[c] = ts;
-            self.view.solid_mass[c] = ms;
+            self.view.solid_mass[c] = self.w.ms[c];
             self.view.velocity_solid_x[c] = self.w.usx[c];
             self.view.velocity_solid_y[c] = self.w.usy[c];
-            enthalpy += mg * m.gas_enthalpy(tg)
-                + if ms > 0.0 {
-                    ms * m.solid_enthalpy(ts)
-                } else {
-                    0.0
-                };
+            gas_h += mg * m.gas_enthalpy(tg);
             let (ux, uy) = (self.gas.velocity_x[c], self.gas.velocity_y[c]);
             ke += 0.5 * mg * (ux * ux + uy * uy);
             gas_mass += mg;
         }
+        // The solid budgets come from the particles themselves (Σ m_p, Σ m_p hs(T_p)):
+        // that is what is conserved; the cell gathers above only serve the view.
+        let t = self.solid.particles().totals();
         self.budgets.gas_mass = gas_mass;
-        self.budgets.solid_mass = self.solid.total_mass();
-        // The solid enthalpy of the particles themselves (Σ m_p hs(T_p)) is what is
-        // conserved; the cell gather above only serves the view.
-        let solid_h = self.solid.total_enthalpy(&m);
-        let gas_h: f64 = (0..self.grid.n_cells())
-            .map(|c| self.gas.mass[c] * m.gas_enthalpy(self.gas.temperature[c]))
-            .sum();
-        let _ = enthalpy;
+        self.budgets.solid_mass = t.mass;
+        let solid_h = m.h_formation_solid * t.mass
+            + m.cp_solid * (t.mass_temperature - m.t_formation * t.mass);
         self.budgets.enthalpy = solid_h + gas_h;
-        self.budgets.kinetic_energy = ke + self.solid.kinetic_energy();
+        self.budgets.kinetic_energy = ke + t.kinetic_energy;
     }
 
     /// Advances the model by `dt` seconds (one coupled step, DESIGN.md "Recommended time

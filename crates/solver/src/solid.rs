@@ -398,20 +398,6 @@ impl SolidPhase {
         }
     }
 
-    pub(crate) fn total_mass(&self) -> f64 {
-        self.particles.mass().iter().sum()
-    }
-
-    /// `Σ m_p hs(T_p)`, J/m.
-    pub(crate) fn total_enthalpy(&self, m: &Material) -> f64 {
-        let t = self.particles.totals();
-        m.h_formation_solid * t.mass + m.cp_solid * (t.mass_temperature - m.t_formation * t.mass)
-    }
-
-    pub(crate) fn kinetic_energy(&self) -> f64 {
-        self.particles.totals().kinetic_energy
-    }
-
     /// Largest longitudinal wave speed over the cells holding solid, m/s.
     pub(crate) fn max_wave_speed(&self, m: &Material, rho_s: &[f64]) -> Option<f64> {
         if self.is_empty() {
