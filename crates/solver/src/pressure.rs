@@ -1,8 +1,9 @@
 //! The linear pressure-correction system: a 5-point symmetric positive-definite matrix
 //! on the cells, `A = diag(d) + Σ_f a_f (e_L − e_R)(e_L − e_R)ᵀ`, solved either by a
 //! sparse Cholesky factorization (faer, symbolic analysis once per grid, numeric
-//! refactorization per call, all work space allocated up front) or by faer's
-//! Jacobi-preconditioned conjugate gradient on a matrix-free stencil operator.
+//! refactorization per call, all work space allocated up front) or by a
+//! Jacobi-preconditioned conjugate gradient on the matrix-free stencil (the algorithm of
+//! faer's `matrix_free::conjugate_gradient` for one right-hand side, written out scalar).
 //!
 //! `d_c > 0` (the phase compressibilities plus the Dirichlet terms of pressure
 //! boundaries) and `a_f ≥ 0` make `A` a diagonally dominant M-matrix with positive
@@ -11,12 +12,9 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
-use faer::matrix_free::conjugate_gradient::{self, CgParams};
-use faer::matrix_free::{InitialGuessStatus, LinOp, Precond};
-use faer::reborrow::ReborrowMut;
 use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymbolicCholesky};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{Conj, MatMut, MatRef, Par, Side};
+use faer::{Conj, MatMut, Par, Side};
 use serde::{Deserialize, Serialize};
 
 /// How the pressure-correction system is solved.
@@ -34,7 +32,8 @@ pub enum LinearSolver {
     Auto,
     /// Sparse Cholesky `LLᵀ` (exact up to round-off).
     Direct,
-    /// Jacobi-preconditioned conjugate gradient (faer `matrix_free`).
+    /// Jacobi-preconditioned conjugate gradient (scalar, the algorithm of faer's
+    /// `matrix_free::conjugate_gradient`).
     ConjugateGradient,
 }
 
@@ -91,8 +90,10 @@ pub struct PressureSystem {
     symbolic: SymbolicCholesky<usize>,
     l_values: Vec<f64>,
     direct_stack: MemBuffer,
-    cg_stack: MemBuffer,
     x: Vec<f64>,
+    cg_r: Vec<f64>,
+    cg_p: Vec<f64>,
+    cg_ap: Vec<f64>,
     full_diag: Vec<f64>,
 }
 
@@ -107,97 +108,40 @@ struct Stencil<'a> {
 }
 
 impl Stencil<'_> {
+    /// `out = A x`, row by row on slices of one grid row (no bounds checks in the inner
+    /// loop; the operations per cell in the same order as the stencil reads).
     fn apply_slice(&self, x: &[f64], out: &mut [f64]) {
         let (nx, ny) = (self.nx, self.ny);
+        assert!(x.len() == nx * ny && out.len() == nx * ny);
+        assert!(self.full_diag.len() == nx * ny);
+        assert!(self.ax.len() == (nx + 1) * ny && self.ay.len() == nx * (ny + 1));
         for j in 0..ny {
+            let base = nx * j;
+            let xr = &x[base..base + nx];
+            let xb = (j > 0).then(|| &x[base - nx..base]);
+            let xt = (j + 1 < ny).then(|| &x[base + nx..base + 2 * nx]);
+            let ayb = &self.ay[base..base + nx];
+            let ayt = &self.ay[base + nx..base + 2 * nx];
+            let axr = &self.ax[(nx + 1) * j..(nx + 1) * (j + 1)];
+            let d = &self.full_diag[base..base + nx];
+            let o = &mut out[base..base + nx];
             for i in 0..nx {
-                let c = i + nx * j;
-                let mut v = self.full_diag[c] * x[c];
+                let mut v = d[i] * xr[i];
                 if i > 0 {
-                    v -= self.ax[i + (nx + 1) * j] * x[c - 1];
+                    v -= axr[i] * xr[i - 1];
                 }
                 if i + 1 < nx {
-                    v -= self.ax[i + 1 + (nx + 1) * j] * x[c + 1];
+                    v -= axr[i + 1] * xr[i + 1];
                 }
-                if j > 0 {
-                    v -= self.ay[i + nx * j] * x[c - nx];
+                if let Some(xb) = xb {
+                    v -= ayb[i] * xb[i];
                 }
-                if j + 1 < ny {
-                    v -= self.ay[i + nx * (j + 1)] * x[c + nx];
+                if let Some(xt) = xt {
+                    v -= ayt[i] * xt[i];
                 }
-                out[c] = v;
+                o[i] = v;
             }
         }
-    }
-}
-
-impl LinOp<f64> for Stencil<'_> {
-    fn apply_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
-        StackReq::EMPTY
-    }
-    fn nrows(&self) -> usize {
-        self.nx * self.ny
-    }
-    fn ncols(&self) -> usize {
-        self.nx * self.ny
-    }
-    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, _s: &mut MemStack) {
-        for k in 0..rhs.ncols() {
-            let x = rhs.col(k).try_as_col_major().expect("contiguous column");
-            let o = out
-                .rb_mut()
-                .col_mut(k)
-                .try_as_col_major_mut()
-                .expect("contiguous column");
-            self.apply_slice(x.as_slice(), o.as_slice_mut());
-        }
-    }
-    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, s: &mut MemStack) {
-        self.apply(out, rhs, par, s);
-    }
-}
-
-/// Jacobi preconditioner `M⁻¹ = diag(A)⁻¹`.
-#[derive(Debug, Clone, Copy)]
-struct Jacobi<'a> {
-    full_diag: &'a [f64],
-}
-
-impl LinOp<f64> for Jacobi<'_> {
-    fn apply_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
-        StackReq::EMPTY
-    }
-    fn nrows(&self) -> usize {
-        self.full_diag.len()
-    }
-    fn ncols(&self) -> usize {
-        self.full_diag.len()
-    }
-    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, _s: &mut MemStack) {
-        for k in 0..rhs.ncols() {
-            for (i, d) in self.full_diag.iter().enumerate() {
-                out[(i, k)] = rhs[(i, k)] / d;
-            }
-        }
-    }
-    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, s: &mut MemStack) {
-        self.apply(out, rhs, par, s);
-    }
-}
-
-impl Precond<f64> for Jacobi<'_> {
-    fn apply_in_place_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
-        StackReq::EMPTY
-    }
-    fn apply_in_place(&self, mut rhs: MatMut<'_, f64>, _par: Par, _s: &mut MemStack) {
-        for k in 0..rhs.ncols() {
-            for (i, d) in self.full_diag.iter().enumerate() {
-                rhs[(i, k)] /= d;
-            }
-        }
-    }
-    fn conj_apply_in_place(&self, rhs: MatMut<'_, f64>, par: Par, s: &mut MemStack) {
-        self.apply_in_place(rhs, par, s);
     }
 }
 
@@ -244,22 +188,6 @@ impl PressureSystem {
             symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
             symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
         ]);
-        let cg_req = {
-            let zero = vec![1.0; n];
-            let st = Stencil {
-                nx,
-                ny,
-                full_diag: &zero,
-                ax: &[],
-                ay: &[],
-            };
-            conjugate_gradient::conjugate_gradient_scratch(
-                Jacobi { full_diag: &zero },
-                st,
-                1,
-                Par::Seq,
-            )
-        };
         Self {
             nx,
             ny,
@@ -272,8 +200,10 @@ impl PressureSystem {
             symbolic,
             l_values,
             direct_stack: MemBuffer::new(direct_req),
-            cg_stack: MemBuffer::new(cg_req),
             x: vec![0.0; n],
+            cg_r: vec![0.0; n],
+            cg_p: vec![0.0; n],
+            cg_ap: vec![0.0; n],
             full_diag: vec![0.0; n],
         }
     }
@@ -386,56 +316,91 @@ impl PressureSystem {
                 iterations: 0,
             })
         } else {
-            let n = self.len();
-            let op = Stencil {
-                nx: self.nx,
-                ny: self.ny,
-                full_diag: &self.full_diag,
-                ax: &self.ax,
-                ay: &self.ay,
-            };
-            let pre = Jacobi {
-                full_diag: &self.full_diag,
-            };
-            // faer 0.24 leaves the residual uninitialised for `Zero`; x = 0 with
-            // `MaybeNonZero` computes r = b − A·0 explicitly.
-            let params = CgParams::<f64> {
-                initial_guess: InitialGuessStatus::MaybeNonZero,
-                rel_tolerance: rel_tol,
-                abs_tolerance: 0.0,
-                max_iters,
-                ..Default::default()
-            };
-            self.x.fill(0.0);
-            let out = MatMut::from_column_major_slice_mut(&mut self.x, n, 1);
-            let b = MatRef::from_column_major_slice(rhs, n, 1);
-            let stack = MemStack::new(&mut self.cg_stack);
-            let res = conjugate_gradient::conjugate_gradient(
-                out,
-                pre,
-                op,
-                b,
-                params,
-                |_| {},
-                Par::Seq,
-                stack,
-            );
-            match res {
-                Ok(info) => {
-                    rhs.copy_from_slice(&self.x);
-                    Ok(LinearInfo {
-                        direct: false,
-                        iterations: info.iter_count,
-                    })
-                }
-                Err(conjugate_gradient::CgError::NoConvergence { rel_residual, .. }) => {
-                    Err(LinearError::NoConvergence {
-                        residual: rel_residual,
-                    })
-                }
-                Err(_) => Err(LinearError::CgNotPositiveDefinite),
+            let iterations = self.pcg(rhs, rel_tol, max_iters)?;
+            Ok(LinearInfo {
+                direct: false,
+                iterations,
+            })
+        }
+    }
+
+    /// Jacobi-preconditioned conjugate gradient from `x = 0` on the current
+    /// coefficients (the algorithm of faer's `matrix_free::conjugate_gradient` for one
+    /// right-hand side, written out scalar: faer's block formulation costs more than
+    /// the arithmetic on these small systems). Stops when `‖b − A x‖₂ < rel_tol ‖b‖₂`;
+    /// writes `x` into `rhs`. Does not allocate.
+    fn pcg(
+        &mut self,
+        rhs: &mut [f64],
+        rel_tol: f64,
+        max_iters: usize,
+    ) -> Result<usize, LinearError> {
+        let n = self.len();
+        let b_norm = rhs.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if b_norm == 0.0 {
+            rhs.fill(0.0);
+            return Ok(0);
+        }
+        let threshold = rel_tol * b_norm;
+        let x = &mut self.x[..n];
+        let r = &mut self.cg_r[..n];
+        let p = &mut self.cg_p[..n];
+        let ap = &mut self.cg_ap[..n];
+        let d = &self.full_diag[..n];
+        x.fill(0.0);
+        r.copy_from_slice(rhs);
+        if b_norm < threshold {
+            rhs.fill(0.0);
+            return Ok(0);
+        }
+        let mut rtz = 0.0;
+        for c in 0..n {
+            let z = r[c] / d[c];
+            p[c] = z;
+            rtz += r[c] * z;
+        }
+        let op = Stencil {
+            nx: self.nx,
+            ny: self.ny,
+            full_diag: d,
+            ax: &self.ax,
+            ay: &self.ay,
+        };
+        let mut res = b_norm;
+        for iter in 0..max_iters {
+            op.apply_slice(p, ap);
+            let pap: f64 = p.iter().zip(ap.iter()).map(|(a, b)| a * b).sum();
+            if pap.is_nan() || pap <= 0.0 || !rtz.is_finite() {
+                return Err(LinearError::CgNotPositiveDefinite);
+            }
+            let alpha = rtz / pap;
+            let mut rr = 0.0;
+            for c in 0..n {
+                x[c] += alpha * p[c];
+                r[c] -= alpha * ap[c];
+                rr += r[c] * r[c];
+            }
+            res = rr.sqrt();
+            if res < threshold {
+                rhs.copy_from_slice(x);
+                return Ok(iter + 1);
+            }
+            let mut rtz_new = 0.0;
+            for c in 0..n {
+                // z = M⁻¹ r, kept in `ap` (no longer needed this iteration).
+                let z = r[c] / d[c];
+                ap[c] = z;
+                rtz_new += r[c] * z;
+            }
+            let beta = rtz_new / rtz;
+            rtz = rtz_new;
+            for c in 0..n {
+                p[c] = ap[c] + beta * p[c];
             }
         }
+        Err(LinearError::NoConvergence {
+            residual: res / b_norm,
+        })
     }
 
     /// `out = A x` with the current coefficients (for tests and residual checks).
