@@ -153,8 +153,9 @@ fn default_heating_time() -> f64 {
 
 /// A hot spot: cells heated from `t = 0` to `heating_time` so that, without reaction
 /// or exchange with the surroundings, they would reach `temperature` (decision A8:
-/// constant volumetric source `q_k = θk ρk Cpk (T_hot − T0)/t_heat` in each phase, with
-/// θk, ρk and T0 of the initial state of the cell).
+/// volumetric source `q_k = θk ρk Cpk (T_hot − T0)/t_heat` in each phase, with T0 the cell's
+/// initial temperature and θk ρk the phase's mass per volume in the cell at the start of each
+/// step: each phase heats at the rate `(T_hot − T0)/t_heat`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HotSpot {
@@ -248,8 +249,8 @@ impl Default for Numerics {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct VerdictSpec {
-    /// GO once the solid mass left is below this fraction of the initial solid mass, in
-    /// (0, 1). Default 0.5.
+    /// GO once the solid not consumed by the reaction (in the domain plus what left through
+    /// open sides) is below this fraction of the initial solid mass, in (0, 1). Default 0.5.
     pub solid_fraction: f64,
     /// Stop the run as soon as the verdict is GO (it cannot change afterwards).
     /// Default true.

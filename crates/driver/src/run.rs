@@ -28,7 +28,7 @@
 //!
 //! # The run loop
 //! 1. Build the model (grid, particles seeded `n × n` per cell where θg < 1, gas filling θg of
-//!    every cell at the cell's p and T), compute the hot-spot sources (A8).
+//!    every cell at the cell's p and T), compute the hot-spot heating rates (A8).
 //! 2. Write the initial record (t = 0), pictures due at 0, a history row, a checkpoint.
 //! 3. Repeat: choose Δt = the solver's recommendation of the previous step
 //!    ([`ignis_solver::StepInfo::dt_next`]) — the first Δt is [`crate::case::Numerics::initial_dt`]
@@ -43,8 +43,9 @@
 //!    (exit 3) with a diagnostic naming time, cell, quantity and value. A recommended Δt
 //!    below `numerics.min_dt` (a collapsing time step) or more than `numerics.max_steps` steps
 //!    also end the run with exit 3 (quantity `time_step`), so that a study never hangs.
-//! 4. After each step: the verdict (GO once the solid mass is below `verdict.solid_fraction` of
-//!    the initial solid mass; stop if `verdict.stop_on_go`), output records and pictures due,
+//! 4. After each step: the verdict (GO once the solid mass not consumed by the reaction — in
+//!    the domain plus what left through open sides — is below `verdict.solid_fraction` of the
+//!    initial solid mass; stop if `verdict.stop_on_go`), output records and pictures due,
 //!    a history row every `output.history_every` steps (and at every record and at the end),
 //!    a checkpoint after the first step reaching each multiple of `output.checkpoint_interval`.
 //! 5. At the end (or at GO with `stop_on_go`): the final record and pictures (unless just
@@ -369,28 +370,51 @@ fn build_model(case: &Case) -> Result<Model, String> {
     .map_err(|e| format!("model set-up: {e}"))
 }
 
-/// The hot-spot heat sources of decision A8: per hot spot, its heating time and the
-/// volumetric sources (W/m³) on the solid and the gas per cell,
-/// `q_k = θk ρk Cpk (T_hot − T0) / t_heat` with the initial θk, ρk, T0 of the cell.
-fn hot_spot_sources(case: &Case) -> Vec<(f64, Vec<f64>, Vec<f64>)> {
-    let m = case.material;
+/// The hot-spot heating of decision A8: per hot spot, its heating time and, per heated cell,
+/// the heating rate `(T_hot − T0) / t_heat` (K/s) with the cell's initial temperature T0.
+fn hot_spot_rates(case: &Case) -> Vec<(f64, Vec<(usize, f64)>)> {
     let cells = case.initial_cells();
-    let n = cells.len();
     (0..case.hot_spots.len())
         .map(|k| {
             let h = case.hot_spots[k];
-            let mut qs = vec![0.0; n];
-            let mut qg = vec![0.0; n];
-            for c in case.hot_spot_cells(k) {
-                let s = cells[c];
-                let rate = (h.temperature - s.temperature) / h.heating_time;
-                let theta_s = 1.0 - s.theta_g;
-                qs[c] = theta_s * m.solid_density(s.pressure, s.temperature) * m.cp_solid * rate;
-                qg[c] = s.theta_g * m.gas_density(s.pressure, s.temperature) * m.cp_gas * rate;
-            }
-            (h.heating_time, qs, qg)
+            let rates = case
+                .hot_spot_cells(k)
+                .into_iter()
+                .map(|c| (c, (h.temperature - cells[c].temperature) / h.heating_time))
+                .collect();
+            (h.heating_time, rates)
         })
         .collect()
+}
+
+/// Sets the A8 sources for the next step: `q_k = θk ρk Cpk (T_hot − T0) / t_heat` in each
+/// phase of each cell of an active hot spot, with θk ρk = Mk / V of the cell *now* (so each
+/// phase heats at the rate (T_hot − T0)/t_heat whatever flows in or out or burns, and a phase
+/// absent from the cell gets nothing). Clears the sources when no hot spot is active.
+fn set_hot_spot_sources(
+    model: &mut Model,
+    spots: &[(f64, Vec<(usize, f64)>)],
+    active: &[bool],
+    qs: &mut [f64],
+    qg: &mut [f64],
+) {
+    if !active.iter().any(|&a| a) {
+        model.clear_heat_sources();
+        return;
+    }
+    let v = model.grid().cell_volume();
+    let (cps, cpg) = (model.material().cp_solid, model.material().cp_gas);
+    qs.fill(0.0);
+    qg.fill(0.0);
+    let ms = &model.cells().solid_mass;
+    let mg = &model.gas().mass;
+    for ((_, rates), _) in spots.iter().zip(active).filter(|(_, &a)| a) {
+        for &(c, rate) in rates {
+            qs[c] += ms[c] / v * cps * rate;
+            qg[c] += mg[c] / v * cpg * rate;
+        }
+    }
+    model.set_heat_sources(qs, qg);
 }
 
 /// The first Δt: a tenth of the smallest of the solver's elastic CFL, advective CFL and viscous
@@ -877,7 +901,7 @@ fn run_loop(
     let case = &loaded.case;
     let fresh = build_model(case).map_err(|m| input_err(&loaded.file, m))?;
     let sched = Schedule::new(case);
-    let sources = hot_spot_sources(case);
+    let spots = hot_spot_rates(case);
     let resumed_from = saved.as_ref().map(|s| s.model.time);
 
     let (mut model, mut st) = match saved {
@@ -933,7 +957,9 @@ fn run_loop(
     };
 
     let mut progress = Progress::new(opts, sched.end);
-    let mut active: Option<Vec<bool>> = None;
+    let n_cells = model.grid().n_cells();
+    let (mut qs, mut qg) = (vec![0.0; n_cells], vec![0.0; n_cells]);
+    let mut was_active = true;
     let title = case.title.clone();
 
     // Events at the current state (t = 0 for a fresh run; nothing on resume, since the
@@ -953,24 +979,14 @@ fn run_loop(
     let mut last_info: Option<StepInfo> = None;
     while !finished {
         let t = model.time();
-        // Heat sources: hot spot k is on iff this step starts before its heating time.
-        let now_active: Vec<bool> = sched.heating.iter().map(|&h| !reached(t, h)).collect();
-        if active.as_ref() != Some(&now_active) {
-            if now_active.iter().any(|&a| a) {
-                let n = model.grid().n_cells();
-                let (mut qs, mut qg) = (vec![0.0; n], vec![0.0; n]);
-                for ((_, s, g), _) in sources.iter().zip(&now_active).filter(|(_, &a)| a) {
-                    for c in 0..n {
-                        qs[c] += s[c];
-                        qg[c] += g[c];
-                    }
-                }
-                model.set_heat_sources(&qs, &qg);
-            } else {
-                model.clear_heat_sources();
-            }
-            active = Some(now_active);
+        // Heat sources: hot spot k is on iff this step starts before its heating time; the
+        // sources follow the cell's current masses (A8), so they are set before every step.
+        let active: Vec<bool> = sched.heating.iter().map(|&h| !reached(t, h)).collect();
+        let any = active.iter().any(|&a| a);
+        if any || was_active {
+            set_hot_spot_sources(&mut model, &spots, &active, &mut qs, &mut qg);
         }
+        was_active = any;
 
         // Δt: the recommendation, capped, ending exactly on the next break.
         let mut dt = st.dt_next;
@@ -1026,9 +1042,10 @@ fn run_loop(
         st.limiter = format!("{:?}", info.limit);
         st.max_tg = st.max_tg.max(max_of(&model.gas().temperature));
         st.max_ts = st.max_ts.max(max_solid_temperature(&model));
-        // A11: the solid mass in the domain (solid pushed out through open sides counts as
-        // gone, like burnt solid; see docs/model.md).
-        let solid = model.budgets().solid_mass;
+        // A11: GO once the reaction has consumed more than (1 − solid_fraction) of the initial
+        // solid; solid that left through open sides has not burnt and still counts.
+        let b = model.budgets();
+        let solid = b.solid_mass + b.solid_outflow;
         if st.ignition_time.is_none()
             && st.solid0 > 0.0
             && solid < case.verdict.solid_fraction * st.solid0

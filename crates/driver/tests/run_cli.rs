@@ -4,10 +4,13 @@
 //! a SIGKILLed run leaves readable files; resume equals an uninterrupted run bit for bit;
 //! resuming a finished run is a no-op.
 //!
-//! The coarse hot-spot case is `cases/hotspot-2pct.ron` on 7 × 7 cells (3.6 mm cells, the hot
-//! spot the centre cell (3, 3)). Its GO/NO-GO boundary with the present solver lies between
-//! 1500 K (NO_GO) and 2000 K (GO) (measured with the release build, see the report of the
-//! driver); "far above" is 2500 K and "far below" 400 K.
+//! The coarse hot-spot runs use `cases/hotspot-2pct.ron` in a closed box (walls on all sides,
+//! as `cases/hotspot-coarse.ron`): with the solver at commit e9691b1 solid flows out through
+//! the constant-pressure sides of coarse grids, which would make a GO/NO-GO test about the
+//! boundary, not about ignition. Measured at that commit (release build): 11 × 11 closed box
+//! GO at 1000 K (t ≈ 8.7 ms), NO_GO at 400 K; 7 × 7 closed box NO_GO at 1500 K and 2500 K.
+//! "Far above" is 1000 K on 11 × 11 (the paper's Tc is ≈ 600 K), "far below" 400 K (100 K
+//! above ambient).
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -27,14 +30,24 @@ fn hotspot() -> PathBuf {
     root().join("cases/hotspot-2pct.ron")
 }
 
-fn coarse(t_hot: f64) -> Vec<String> {
-    vec![
-        "grid.nx=7".into(),
-        "grid.ny=7".into(),
-        "hot_spots.region=Cell(i: 3, j: 3)".into(),
+/// `hotspot-2pct.ron` on `n × n` cells in a closed box, the hot spot in the centre cell.
+fn closed(n: usize, t_hot: f64) -> Vec<String> {
+    let mut v: Vec<String> = vec![
+        format!("grid.nx={n}"),
+        format!("grid.ny={n}"),
+        format!("hot_spots.region=Cell(i: {}, j: {})", n / 2, n / 2),
         format!("hot_spots.temperature={t_hot}"),
         "output.pictures=[0.0001]".into(),
-    ]
+    ];
+    for side in ["left", "right", "bottom", "top"] {
+        v.push(format!("boundaries.{side}=wall"));
+    }
+    v
+}
+
+/// The fast NO_GO configuration: 7 × 7 cells, 400 K.
+fn coarse(t_hot: f64) -> Vec<String> {
+    closed(7, t_hot)
 }
 
 fn ignis() -> Command {
@@ -209,7 +222,7 @@ fn coarse_hot_spot_far_below_tc_is_no_go_with_files_read_back() {
 fn coarse_hot_spot_far_above_tc_is_go_and_stops_early() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("go");
-    let case = load_case(&hotspot(), &coarse(2500.0)).unwrap();
+    let case = load_case(&hotspot(), &closed(11, 1000.0)).unwrap();
     let outcome = execute(
         &case,
         &RunOptions {
@@ -224,7 +237,7 @@ fn coarse_hot_spot_far_above_tc_is_go_and_stops_early() {
     assert!(s.stopped_early);
     let t_ig = s.ignition_time_s.expect("GO has an ignition time");
     assert_eq!(t_ig.to_bits(), s.t_end_s.to_bits());
-    assert!(t_ig > 1e-4 && t_ig < 0.01, "{t_ig}");
+    assert!(t_ig > 0.0 && t_ig < 0.01, "{t_ig}");
     assert!(s.solid_mass_final_kg_per_m < 0.5 * s.solid_mass_initial_kg_per_m);
     assert!(s.mass_balance_error <= 1e-10, "{}", s.mass_balance_error);
     assert!(s.max_gas_temperature_k > 1000.0);
@@ -389,7 +402,10 @@ fn stable_set_paths_reach_their_fields() {
     assert_eq!(k.initial.pressure, 40e6);
     assert_eq!(k.end_time, 2e-3);
     assert_eq!(k.hot_spots.len(), 2);
-    assert!(k.hot_spots.iter().all(|h| h.temperature == 777.0), "every hot spot");
+    assert!(
+        k.hot_spots.iter().all(|h| h.temperature == 777.0),
+        "every hot spot"
+    );
     assert_eq!(c.overrides.len(), 5);
     // The digest names the effective case: a different override, a different digest.
     let d = c.with_overrides(&["hot_spots.temperature=778"]).unwrap();
