@@ -65,6 +65,13 @@
 //!   yield stress `√(3/2)·Y`.)
 //! - Temperature is carried per particle; the transfers move `m·T`, which is the enthalpy
 //!   up to the affine map (10) `h = h^f + Cp (T − T^f)`, so enthalpy is conserved with it.
+//! - Viscous stress of (6) with the dissipative sign `+μ2 tr(ε̇) I + 2μ dev(ε̇)` (MODEL.md
+//!   prints `−μ2 tr ε̇`, which would feed energy in; see [`stress::viscous`]).
+//! - Particle order is not stable: `burn` and `grid_to_particles` delete, remove and
+//!   re-sort particles. Per-particle arrays a caller keeps (e.g. for
+//!   [`BurnRate::PerParticle`]) must be rebuilt after those calls.
+//! - Walls clamp particles onto the wall; open (pressure) sides remove them into the
+//!   caller's [`CellSums`].
 
 pub mod burn;
 pub mod particles;
