@@ -181,6 +181,20 @@ impl ExchangeParams {
     /// # Errors
     /// [`ExchangeError::InvalidParameter`] naming the first offending field.
     pub fn validate(&self) -> Result<(), ExchangeError> {
+        // Fast path (one call per cell and step): the same conditions as below.
+        if self.max_temperature_change > 0.0
+            && self.max_temperature_change.is_finite()
+            && self.max_burn_fraction > 0.0
+            && self.max_burn_fraction <= 1.0
+            && self.reaction_activity_threshold >= 0.0
+            && self.reaction_activity_threshold.is_finite()
+            && self.max_substeps >= 1
+            && (0.0..1.0).contains(&self.vanishing_solid_fraction)
+            && self.corrector_threshold >= 0.0
+            && self.corrector_threshold.is_finite()
+        {
+            return Ok(());
+        }
         let checks = [
             (
                 "max_temperature_change",
@@ -567,6 +581,29 @@ fn total_enthalpy(material: &Material, s: &Sub) -> f64 {
 
 fn validate_input(input: &ExchangeInput, dt: f64) -> Result<(), ExchangeError> {
     let fin = |v: f64| v.is_finite();
+    // Fast path (one call per cell and step): the same conditions as the table below.
+    if fin(input.volume)
+        && input.volume > 0.0
+        && fin(input.pressure)
+        && input.pressure > 0.0
+        && fin(input.solid_mass)
+        && input.solid_mass >= 0.0
+        && fin(input.gas_mass)
+        && input.gas_mass >= 0.0
+        && input.solid_mass + input.gas_mass > 0.0
+        && fin(input.solid_temperature)
+        && input.solid_temperature > 0.0
+        && fin(input.gas_temperature)
+        && input.gas_temperature > 0.0
+        && (0.0..=1.0).contains(&input.theta_s)
+        && (0.0..=1.0).contains(&input.theta_g)
+        && fin(input.solid_heating)
+        && fin(input.gas_heating)
+        && fin(dt)
+        && dt >= 0.0
+    {
+        return Ok(());
+    }
     let checks = [
         (
             "volume",
