@@ -240,6 +240,12 @@ struct Work {
     fys: Vec<f64>,
     uyg: Vec<f64>,
     uys: Vec<f64>,
+    // Per-step constants of the interior faces (x-faces then y-faces, grid face
+    // indexing), the same expressions the face flux evaluates, hoisted out of the outer
+    // iterations: mean mobilities, mean predicted velocities, the upwind densities of
+    // either side, mean densities.
+    xc: FaceConstants,
+    yc: FaceConstants,
     // boundary outflow of this evaluation
     out_gas: f64,
     out_enthalpy: f64,
@@ -324,10 +330,92 @@ impl Work {
             fys: fy(),
             uyg: fy(),
             uys: fy(),
+            xc: FaceConstants::new(nxf),
+            yc: FaceConstants::new(nyf),
             out_gas: 0.0,
             out_enthalpy: 0.0,
             max_dtemp: 0.0,
         }
+    }
+}
+
+/// Constants of the interior faces over one step (see [`Work`]).
+#[derive(Debug)]
+struct FaceConstants {
+    bg: Vec<f64>,
+    bs: Vec<f64>,
+    ug0: Vec<f64>,
+    us0: Vec<f64>,
+    qg_lo: Vec<f64>,
+    qg_hi: Vec<f64>,
+    qs_lo: Vec<f64>,
+    qs_hi: Vec<f64>,
+    rg: Vec<f64>,
+    rs: Vec<f64>,
+}
+
+impl FaceConstants {
+    fn new(n: usize) -> Self {
+        let f = || vec![0.0; n];
+        Self {
+            bg: f(),
+            bs: f(),
+            ug0: f(),
+            us0: f(),
+            qg_lo: f(),
+            qg_hi: f(),
+            qs_lo: f(),
+            qs_hi: f(),
+            rg: f(),
+            rs: f(),
+        }
+    }
+
+    /// Face `f` between cells `lo` and `hi` along `axis` (0 = x).
+    #[inline(always)]
+    fn set(
+        &mut self,
+        w: &Work,
+        f: usize,
+        lo: usize,
+        hi: usize,
+        axis: usize,
+        v: f64,
+        advect2: bool,
+    ) {
+        let (uhg_lo, uhg_hi, uhs_lo, uhs_hi, sg_lo, sg_hi, ss_lo, ss_hi) = if axis == 0 {
+            (
+                w.uhgx[lo],
+                w.uhgx[hi],
+                w.uhsx[lo],
+                w.uhsx[hi],
+                w.sqx_g[lo],
+                w.sqx_g[hi],
+                w.sqx_s[lo],
+                w.sqx_s[hi],
+            )
+        } else {
+            (
+                w.uhgy[lo],
+                w.uhgy[hi],
+                w.uhsy[lo],
+                w.uhsy[hi],
+                w.sqy_g[lo],
+                w.sqy_g[hi],
+                w.sqy_s[lo],
+                w.sqy_s[hi],
+            )
+        };
+        self.bg[f] = 0.5 * (w.beta_g[lo] + w.beta_g[hi]);
+        self.bs[f] = 0.5 * (w.beta_s[lo] + w.beta_s[hi]);
+        self.ug0[f] = 0.5 * (uhg_lo + uhg_hi);
+        self.us0[f] = 0.5 * (uhs_lo + uhs_hi);
+        self.qg_lo[f] = w.mg1[lo] / v + if advect2 { 0.5 * sg_lo } else { 0.0 };
+        self.qg_hi[f] = w.mg1[hi] / v - if advect2 { 0.5 * sg_hi } else { 0.0 };
+        self.qs_lo[f] = w.ms1[lo] / v + if advect2 { 0.5 * ss_lo } else { 0.0 };
+        self.qs_hi[f] = w.ms1[hi] / v - if advect2 { 0.5 * ss_hi } else { 0.0 };
+        self.rg[f] = 0.5 * (w.rho_g[lo] + w.rho_g[hi]);
+        self.rs[f] = 0.5 * (w.rho_s[lo] + w.rho_s[hi]);
     }
 }
 
@@ -964,6 +1052,38 @@ impl Model {
                 }
             }
         }
+        // Constants of the interior faces for the outer iterations.
+        let advect2 = self.params.advection == Advection::VanLeer;
+        let mut xc = std::mem::replace(&mut w.xc, FaceConstants::new(0));
+        let mut yc = std::mem::replace(&mut w.yc, FaceConstants::new(0));
+        for j in 0..ny {
+            for i in 1..nx {
+                xc.set(
+                    w,
+                    g.xface(i, j),
+                    g.cell(i - 1, j),
+                    g.cell(i, j),
+                    0,
+                    v,
+                    advect2,
+                );
+            }
+        }
+        for j in 1..ny {
+            for i in 0..nx {
+                yc.set(
+                    w,
+                    g.yface(i, j),
+                    g.cell(i, j - 1),
+                    g.cell(i, j),
+                    1,
+                    v,
+                    advect2,
+                );
+            }
+        }
+        w.xc = xc;
+        w.yc = yc;
     }
 
     /// Evaluates face velocities, fluxes, the predicted end-of-step gas mass, enthalpy
@@ -1027,63 +1147,35 @@ impl Model {
             fs: f64,
             coef: f64,
         }
+        /// Interior face `f` between cells `lo` and `hi` with the step's face constants
+        /// `fc`; `cf = Δt area / d`.
         #[inline]
         #[allow(clippy::too_many_arguments)]
         fn interior(
             w: &Work,
+            fc: &FaceConstants,
+            f: usize,
             lo: usize,
             hi: usize,
-            axis: usize,
             area: f64,
             d: f64,
-            dt: f64,
-            v: f64,
-            advect2: bool,
+            cf: f64,
         ) -> FaceOut {
-            let (uhg_lo, uhg_hi, uhs_lo, uhs_hi, sg_lo, sg_hi, ss_lo, ss_hi) = if axis == 0 {
-                (
-                    w.uhgx[lo],
-                    w.uhgx[hi],
-                    w.uhsx[lo],
-                    w.uhsx[hi],
-                    w.sqx_g[lo],
-                    w.sqx_g[hi],
-                    w.sqx_s[lo],
-                    w.sqx_s[hi],
-                )
-            } else {
-                (
-                    w.uhgy[lo],
-                    w.uhgy[hi],
-                    w.uhsy[lo],
-                    w.uhsy[hi],
-                    w.sqy_g[lo],
-                    w.sqy_g[hi],
-                    w.sqy_s[lo],
-                    w.sqy_s[hi],
-                )
-            };
             let dp = (w.p[hi] - w.p[lo]) / d;
-            let bg = 0.5 * (w.beta_g[lo] + w.beta_g[hi]);
-            let bs = 0.5 * (w.beta_s[lo] + w.beta_s[hi]);
-            let ug = 0.5 * (uhg_lo + uhg_hi) - bg * dp;
-            let us = 0.5 * (uhs_lo + uhs_hi) - bs * dp;
+            let bg = fc.bg[f];
+            let bs = fc.bs[f];
+            let ug = fc.ug0[f] - bg * dp;
+            let us = fc.us0[f] - bs * dp;
             let (up_g, qg) = if ug >= 0.0 {
-                (lo, w.mg1[lo] / v + if advect2 { 0.5 * sg_lo } else { 0.0 })
+                (lo, fc.qg_lo[f])
             } else {
-                (hi, w.mg1[hi] / v - if advect2 { 0.5 * sg_hi } else { 0.0 })
+                (hi, fc.qg_hi[f])
             };
-            let qs = if us >= 0.0 {
-                w.ms1[lo] / v + if advect2 { 0.5 * ss_lo } else { 0.0 }
-            } else {
-                w.ms1[hi] / v - if advect2 { 0.5 * ss_hi } else { 0.0 }
-            };
+            let qs = if us >= 0.0 { fc.qs_lo[f] } else { fc.qs_hi[f] };
             let fg = area * ug * qg;
             let hg = w.hg1[up_g];
             let fs = area * us * qs;
-            let coef = dt * area / d
-                * (bg * qg / (0.5 * (w.rho_g[lo] + w.rho_g[hi]))
-                    + bs * qs / (0.5 * (w.rho_s[lo] + w.rho_s[hi])));
+            let coef = cf * (bg * qg / fc.rg[f] + bs * qs / fc.rs[f]);
             FaceOut {
                 ug,
                 us,
@@ -1096,13 +1188,13 @@ impl Model {
                 coef,
             }
         }
-        let advect2 = self.params.advection == Advection::VanLeer;
+        let (cfx, cfy) = (dt * dy / dx, dt * dx / dy);
         // x-faces
         for j in 0..ny {
             for i in 0..=nx {
                 let f = g.xface(i, j);
                 if i > 0 && i < nx {
-                    let o = interior(w, g.cell(i - 1, j), g.cell(i, j), 0, dy, dx, dt, v, advect2);
+                    let o = interior(w, &w.xc, f, g.cell(i - 1, j), g.cell(i, j), dy, dx, cfx);
                     w.uxg[f] = o.ug;
                     w.uxs[f] = o.us;
                     w.fxg[f] = o.fg;
@@ -1143,7 +1235,7 @@ impl Model {
             for i in 0..nx {
                 let f = g.yface(i, j);
                 if j > 0 && j < ny {
-                    let o = interior(w, g.cell(i, j - 1), g.cell(i, j), 1, dx, dy, dt, v, advect2);
+                    let o = interior(w, &w.yc, f, g.cell(i, j - 1), g.cell(i, j), dx, dy, cfy);
                     w.uyg[f] = o.ug;
                     w.uys[f] = o.us;
                     w.fyg[f] = o.fg;
