@@ -20,7 +20,7 @@
 //!
 //! # Validation
 //! [`Case::validate`] returns every semantic problem as a
-//! [`ValidationError`](crate::diagnostics::ValidationError) (field path and what is allowed);
+//! [`crate::diagnostics::ValidationError`] (field path and what is allowed);
 //! [`crate::run::load_case`] turns them into `FILE:LINE:COL: message` diagnostics.
 
 use ignis_grid::{Boundaries, BoundaryCondition, Grid, Side};
