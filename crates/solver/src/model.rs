@@ -219,15 +219,13 @@ struct Work {
     sqy_s: Vec<f64>,
     jdiag: Vec<f64>,
     // faces (x then y): mass flux (kg/s per m), enthalpy flux, momentum fluxes,
-    // solid mass flux, face velocities
+    // solid mass flux
     fxg: Vec<f64>,
     fxh: Vec<f64>,
     fxmx: Vec<f64>,
     fxmy: Vec<f64>,
     fxk: Vec<f64>,
     fxs: Vec<f64>,
-    uxg: Vec<f64>,
-    uxs: Vec<f64>,
     fyg: Vec<f64>,
     fyh: Vec<f64>,
     fymx: Vec<f64>,
@@ -238,8 +236,6 @@ struct Work {
     work: Vec<f64>,
     diss: Vec<f64>,
     fys: Vec<f64>,
-    uyg: Vec<f64>,
-    uys: Vec<f64>,
     // Per-step constants of the interior faces (x-faces then y-faces, grid face
     // indexing), the same expressions the face flux evaluates, hoisted out of the outer
     // iterations: mean mobilities, mean predicted velocities, the upwind densities of
@@ -316,8 +312,6 @@ impl Work {
             fxmy: fx(),
             fxk: fx(),
             fxs: fx(),
-            uxg: fx(),
-            uxs: fx(),
             fyg: fy(),
             fyh: fy(),
             fymx: fy(),
@@ -328,8 +322,6 @@ impl Work {
             work: c(),
             diss: c(),
             fys: fy(),
-            uyg: fy(),
-            uys: fy(),
             xc: FaceConstants::new(nxf),
             yc: FaceConstants::new(nyf),
             out_gas: 0.0,
@@ -1137,8 +1129,6 @@ impl Model {
         // One face between cell `lo` (lower coordinate) and `hi`; `axis` 0 = x.
         // Returns nothing; writes fluxes (positive in +axis direction).
         struct FaceOut {
-            ug: f64,
-            us: f64,
             fg: f64,
             fh: f64,
             fmx: f64,
@@ -1147,129 +1137,209 @@ impl Model {
             fs: f64,
             coef: f64,
         }
-        /// Interior face `f` between cells `lo` and `hi` with the step's face constants
-        /// `fc`; `cf = Δt area / d`.
-        #[inline]
-        #[allow(clippy::too_many_arguments)]
-        fn interior(
-            w: &Work,
-            fc: &FaceConstants,
-            f: usize,
-            lo: usize,
-            hi: usize,
-            area: f64,
-            d: f64,
-            cf: f64,
-        ) -> FaceOut {
-            let dp = (w.p[hi] - w.p[lo]) / d;
-            let bg = fc.bg[f];
-            let bs = fc.bs[f];
-            let ug = fc.ug0[f] - bg * dp;
-            let us = fc.us0[f] - bs * dp;
-            let (up_g, qg) = if ug >= 0.0 {
-                (lo, fc.qg_lo[f])
-            } else {
-                (hi, fc.qg_hi[f])
-            };
-            let qs = if us >= 0.0 { fc.qs_lo[f] } else { fc.qs_hi[f] };
-            let fg = area * ug * qg;
-            let hg = w.hg1[up_g];
-            let fs = area * us * qs;
-            let coef = cf * (bg * qg / fc.rg[f] + bs * qs / fc.rs[f]);
-            FaceOut {
-                ug,
-                us,
-                fg,
-                fh: fg * hg,
-                fmx: fg * w.ulx[up_g],
-                fmy: fg * w.uly[up_g],
-                fk: fg * w.kel[up_g],
-                fs,
-                coef,
-            }
-        }
         let (cfx, cfy) = (dt * dy / dx, dt * dx / dy);
+        // Boundary faces: fluxes positive outward from the cell, turned to the axis.
+        macro_rules! boundary {
+            ($f:expr, $c:expr, $side:expr, $sign:expr, $axis:expr, $area:expr, $d:expr,
+             $fg:ident, $fh:ident, $fmx:ident, $fmy:ident, $fk:ident, $fs:ident) => {{
+                let (f, c, sign) = ($f, $c, $sign);
+                let o = boundary_face(
+                    w,
+                    &m,
+                    &self.boundaries,
+                    c,
+                    $side,
+                    $axis,
+                    $area,
+                    $d,
+                    dt,
+                    v,
+                    floor,
+                );
+                w.$fg[f] = sign * o.fg;
+                w.$fh[f] = sign * o.fh;
+                w.$fmx[f] = sign * o.fmx;
+                w.$fmy[f] = sign * o.fmy;
+                w.$fk[f] = sign * o.fk;
+                w.$fs[f] = sign * o.fs;
+                w.out_gas += o.fg;
+                w.out_enthalpy += o.fh;
+                if assemble {
+                    w.jdiag[c] += o.coef;
+                }
+            }};
+        }
+        // Interior faces of one row of faces on row slices: `lo`/`hi` cell rows (the
+        // same row for x-faces), face index `k` in the face row, cells `il`/`ih` in
+        // their rows. Same expressions as `interior`.
+        macro_rules! interior_row {
+            ($fc:expr, $frow:expr, $lrow:expr, $hrow:expr, $range:expr, $off:expr,
+             $area:expr, $d:expr, $cf:expr, $coef:expr,
+             $fg:ident, $fh:ident, $fmx:ident, $fmy:ident, $fk:ident, $fs:ident) => {{
+                let fc = $fc;
+                let fr = $frow;
+                let (lr, hr) = ($lrow, $hrow);
+                let (bg, bs, ug0, us0) = (
+                    &fc.bg[fr.clone()],
+                    &fc.bs[fr.clone()],
+                    &fc.ug0[fr.clone()],
+                    &fc.us0[fr.clone()],
+                );
+                let (qgl, qgh, qsl, qsh) = (
+                    &fc.qg_lo[fr.clone()],
+                    &fc.qg_hi[fr.clone()],
+                    &fc.qs_lo[fr.clone()],
+                    &fc.qs_hi[fr.clone()],
+                );
+                let (rg, rs) = (&fc.rg[fr.clone()], &fc.rs[fr.clone()]);
+                let (pl, ph) = (&w.p[lr.clone()], &w.p[hr.clone()]);
+                let (hgl, hgh) = (&w.hg1[lr.clone()], &w.hg1[hr.clone()]);
+                let (uxl, uxh) = (&w.ulx[lr.clone()], &w.ulx[hr.clone()]);
+                let (uyl, uyh) = (&w.uly[lr.clone()], &w.uly[hr.clone()]);
+                let (kl, kh) = (&w.kel[lr.clone()], &w.kel[hr.clone()]);
+                let o_g = &mut w.$fg[fr.clone()];
+                let o_h = &mut w.$fh[fr.clone()];
+                let o_mx = &mut w.$fmx[fr.clone()];
+                let o_my = &mut w.$fmy[fr.clone()];
+                let o_k = &mut w.$fk[fr.clone()];
+                let o_s = &mut w.$fs[fr.clone()];
+                let coef: &mut [f64] = &mut $coef[fr];
+                let off: usize = $off;
+                for k in $range {
+                    let (il, ih) = (k - off, k);
+                    let dp = (ph[ih] - pl[il]) / $d;
+                    let ug = ug0[k] - bg[k] * dp;
+                    let us = us0[k] - bs[k] * dp;
+                    let qg;
+                    let (hg, ux, uy, ke) = if ug >= 0.0 {
+                        qg = qgl[k];
+                        (hgl[il], uxl[il], uyl[il], kl[il])
+                    } else {
+                        qg = qgh[k];
+                        (hgh[ih], uxh[ih], uyh[ih], kh[ih])
+                    };
+                    let qs = if us >= 0.0 { qsl[k] } else { qsh[k] };
+                    let fg = $area * ug * qg;
+                    o_g[k] = fg;
+                    o_h[k] = fg * hg;
+                    o_mx[k] = fg * ux;
+                    o_my[k] = fg * uy;
+                    o_k[k] = fg * ke;
+                    o_s[k] = $area * us * qs;
+                    if assemble {
+                        coef[k] = $cf * (bg[k] * qg / rg[k] + bs[k] * qs / rs[k]);
+                    }
+                }
+            }};
+        }
         // x-faces
         for j in 0..ny {
-            for i in 0..=nx {
-                let f = g.xface(i, j);
-                if i > 0 && i < nx {
-                    let o = interior(w, &w.xc, f, g.cell(i - 1, j), g.cell(i, j), dy, dx, cfx);
-                    w.uxg[f] = o.ug;
-                    w.uxs[f] = o.us;
-                    w.fxg[f] = o.fg;
-                    w.fxh[f] = o.fh;
-                    w.fxmx[f] = o.fmx;
-                    w.fxmy[f] = o.fmy;
-                    w.fxk[f] = o.fk;
-                    w.fxs[f] = o.fs;
-                    if assemble {
-                        self.system.ax[f] = o.coef;
-                    }
-                } else {
-                    let (c, side, sign) = if i == 0 {
-                        (g.cell(0, j), Side::Left, -1.0)
-                    } else {
-                        (g.cell(nx - 1, j), Side::Right, 1.0)
-                    };
-                    let o =
-                        boundary_face(w, &m, &self.boundaries, c, side, 0, dy, dx, dt, v, floor);
-                    w.uxg[f] = sign * o.ug;
-                    w.uxs[f] = sign * o.us;
-                    w.fxg[f] = sign * o.fg;
-                    w.fxh[f] = sign * o.fh;
-                    w.fxmx[f] = sign * o.fmx;
-                    w.fxmy[f] = sign * o.fmy;
-                    w.fxk[f] = sign * o.fk;
-                    w.fxs[f] = sign * o.fs;
-                    w.out_gas += o.fg;
-                    w.out_enthalpy += o.fh;
-                    if assemble {
-                        w.jdiag[c] += o.coef;
-                    }
-                }
-            }
+            let xr = (nx + 1) * j;
+            let row = nx * j..nx * (j + 1);
+            boundary!(
+                xr,
+                g.cell(0, j),
+                Side::Left,
+                -1.0,
+                0,
+                dy,
+                dx,
+                fxg,
+                fxh,
+                fxmx,
+                fxmy,
+                fxk,
+                fxs
+            );
+            interior_row!(
+                &w.xc,
+                xr..xr + nx + 1,
+                row.clone(),
+                row.clone(),
+                1..nx,
+                1,
+                dy,
+                dx,
+                cfx,
+                self.system.ax,
+                fxg,
+                fxh,
+                fxmx,
+                fxmy,
+                fxk,
+                fxs
+            );
+            boundary!(
+                xr + nx,
+                g.cell(nx - 1, j),
+                Side::Right,
+                1.0,
+                0,
+                dy,
+                dx,
+                fxg,
+                fxh,
+                fxmx,
+                fxmy,
+                fxk,
+                fxs
+            );
         }
         // y-faces
-        for j in 0..=ny {
-            for i in 0..nx {
-                let f = g.yface(i, j);
-                if j > 0 && j < ny {
-                    let o = interior(w, &w.yc, f, g.cell(i, j - 1), g.cell(i, j), dx, dy, cfy);
-                    w.uyg[f] = o.ug;
-                    w.uys[f] = o.us;
-                    w.fyg[f] = o.fg;
-                    w.fyh[f] = o.fh;
-                    w.fymx[f] = o.fmx;
-                    w.fymy[f] = o.fmy;
-                    w.fyk[f] = o.fk;
-                    w.fys[f] = o.fs;
-                    if assemble {
-                        self.system.ay[f] = o.coef;
-                    }
-                } else {
-                    let (c, side, sign) = if j == 0 {
-                        (g.cell(i, 0), Side::Bottom, -1.0)
-                    } else {
-                        (g.cell(i, ny - 1), Side::Top, 1.0)
-                    };
-                    let o =
-                        boundary_face(w, &m, &self.boundaries, c, side, 1, dx, dy, dt, v, floor);
-                    w.uyg[f] = sign * o.ug;
-                    w.uys[f] = sign * o.us;
-                    w.fyg[f] = sign * o.fg;
-                    w.fyh[f] = sign * o.fh;
-                    w.fymx[f] = sign * o.fmx;
-                    w.fymy[f] = sign * o.fmy;
-                    w.fyk[f] = sign * o.fk;
-                    w.fys[f] = sign * o.fs;
-                    w.out_gas += o.fg;
-                    w.out_enthalpy += o.fh;
-                    if assemble {
-                        w.jdiag[c] += o.coef;
-                    }
-                }
-            }
+        for i in 0..nx {
+            boundary!(
+                g.yface(i, 0),
+                g.cell(i, 0),
+                Side::Bottom,
+                -1.0,
+                1,
+                dx,
+                dy,
+                fyg,
+                fyh,
+                fymx,
+                fymy,
+                fyk,
+                fys
+            );
+        }
+        for j in 1..ny {
+            let yr = nx * j;
+            interior_row!(
+                &w.yc,
+                yr..yr + nx,
+                nx * (j - 1)..nx * j,
+                nx * j..nx * (j + 1),
+                0..nx,
+                0,
+                dx,
+                dy,
+                cfy,
+                self.system.ay,
+                fyg,
+                fyh,
+                fymx,
+                fymy,
+                fyk,
+                fys
+            );
+        }
+        for i in 0..nx {
+            boundary!(
+                g.yface(i, ny),
+                g.cell(i, ny - 1),
+                Side::Top,
+                1.0,
+                1,
+                dx,
+                dy,
+                fyg,
+                fyh,
+                fymx,
+                fymy,
+                fyk,
+                fys
+            );
         }
 
         /// A boundary face seen from its interior cell `c`, fluxes positive outward.
@@ -1288,8 +1358,6 @@ impl Model {
             floor: f64,
         ) -> FaceOut {
             let zero = FaceOut {
-                ug: 0.0,
-                us: 0.0,
                 fg: 0.0,
                 fh: 0.0,
                 fmx: 0.0,
@@ -1333,8 +1401,6 @@ impl Model {
             let coef =
                 dt * area / half * (w.beta_g[c] * qg / w.rho_g[c] + w.beta_s[c] * qs / w.rho_s[c]);
             FaceOut {
-                ug,
-                us,
                 fg,
                 fh: fg * hg,
                 fmx: fg * w.ulx[c],
@@ -1345,71 +1411,112 @@ impl Model {
             }
         }
 
-        // Cell balances and the residual.
+        // Cell balances and the residual, one grid row at a time on row slices (no
+        // bounds checks in the inner loop).
         let mut worst = 0.0f64;
         let mut worst_cell = 0;
         for j in 0..ny {
+            let base = nx * j;
+            let row = base..base + nx;
+            let xrow = (nx + 1) * j..(nx + 1) * (j + 1);
+            let (brow, trow) = (base..base + nx, base + nx..base + 2 * nx);
+            let fxg = &w.fxg[xrow.clone()];
+            let fxh = &w.fxh[xrow.clone()];
+            let fxs = &w.fxs[xrow.clone()];
+            let fxmx = &w.fxmx[xrow.clone()];
+            let fxmy = &w.fxmy[xrow.clone()];
+            let fxk = &w.fxk[xrow.clone()];
+            let (fyg_b, fyg_t) = (&w.fyg[brow.clone()], &w.fyg[trow.clone()]);
+            let (fyh_b, fyh_t) = (&w.fyh[brow.clone()], &w.fyh[trow.clone()]);
+            let (fys_b, fys_t) = (&w.fys[brow.clone()], &w.fys[trow.clone()]);
+            let (fymx_b, fymx_t) = (&w.fymx[brow.clone()], &w.fymx[trow.clone()]);
+            let (fymy_b, fymy_t) = (&w.fymy[brow.clone()], &w.fymy[trow.clone()]);
+            let (fyk_b, fyk_t) = (&w.fyk[brow.clone()], &w.fyk[trow.clone()]);
+            let mg1 = &w.mg1[row.clone()];
+            let ms1 = &w.ms1[row.clone()];
+            let p = &w.p[row.clone()];
+            let uhgx = &w.uhgx[row.clone()];
+            let uhgy = &w.uhgy[row.clone()];
+            let beta_g = &w.beta_g[row.clone()];
+            let gpx = &w.gpx[row.clone()];
+            let gpy = &w.gpy[row.clone()];
+            let ugx1 = &w.ugx1[row.clone()];
+            let ugy1 = &w.ugy1[row.clone()];
+            let theta_g0 = &w.theta_g0[row.clone()];
+            let hg1 = &w.hg1[row.clone()];
+            let share_s = &w.share_s[row.clone()];
+            let ts1 = &w.ts1[row.clone()];
+            let ms1t = &w.ms1t[row.clone()];
+            let tg1 = &w.tg1[row.clone()];
+            let jdiag = &w.jdiag[row.clone()];
+            let p0s = &self.gas.pressure[row.clone()];
+            let pnx_o = &mut w.pnx[row.clone()];
+            let pny_o = &mut w.pny[row.clone()];
+            let work_o = &mut w.work[row.clone()];
+            let diss_o = &mut w.diss[row.clone()];
+            let ts_new_o = &mut w.ts_new[row.clone()];
+            let mg_new_o = &mut w.mg_new[row.clone()];
+            let ms_new_o = &mut w.ms_new[row.clone()];
+            let hg_new_o = &mut w.hg_new[row.clone()];
+            let tg_new_o = &mut w.tg_new[row.clone()];
+            let resid_o = &mut w.resid[row.clone()];
+            let diag = &mut self.system.diag[row];
             for i in 0..nx {
-                let c = g.cell(i, j);
-                let fl = g.xface(i, j);
-                let fr = g.xface(i + 1, j);
-                let fb = g.yface(i, j);
-                let ft = g.yface(i, j + 1);
-                let net_g = w.fxg[fr] - w.fxg[fl] + w.fyg[ft] - w.fyg[fb];
-                let net_h = w.fxh[fr] - w.fxh[fl] + w.fyh[ft] - w.fyh[fb];
-                let net_s = w.fxs[fr] - w.fxs[fl] + w.fys[ft] - w.fys[fb];
-                let mg = w.mg1[c] - dt * net_g;
-                let ms = w.ms1[c] - dt * net_s;
-                let p = w.p[c];
-                let p0 = self.gas.pressure[c];
+                let net_g = fxg[i + 1] - fxg[i] + fyg_t[i] - fyg_b[i];
+                let net_h = fxh[i + 1] - fxh[i] + fyh_t[i] - fyh_b[i];
+                let net_s = fxs[i + 1] - fxs[i] + fys_t[i] - fys_b[i];
+                let mg = mg1[i] - dt * net_g;
+                let ms = ms1[i] - dt * net_s;
+                let p = p[i];
+                let p0 = p0s[i];
                 // θg Dp/Dt (A10): θg V (Δp + Δt ū·∇p), ū the mean of the start and
                 // Lagrangian velocities, so that the work on the enthalpy is exactly
                 // the negative of the pressure work on the kinetic energy.
-                let ugx = w.uhgx[c] - w.beta_g[c] * w.gpx[c];
-                let ugy = w.uhgy[c] - w.beta_g[c] * w.gpy[c];
-                let ubx = 0.5 * (ugx + w.ugx1[c]);
-                let uby = 0.5 * (ugy + w.ugy1[c]);
-                let work = w.theta_g0[c] * v * ((p - p0) + dt * (ubx * w.gpx[c] + uby * w.gpy[c]));
+                let ugx = uhgx[i] - beta_g[i] * gpx[i];
+                let ugy = uhgy[i] - beta_g[i] * gpy[i];
+                let ubx = 0.5 * (ugx + ugx1[i]);
+                let uby = 0.5 * (ugy + ugy1[i]);
+                let work = theta_g0[i] * v * ((p - p0) + dt * (ubx * gpx[i] + uby * gpy[i]));
                 // Momentum after transport, and the kinetic energy the upwind transport
                 // destroys (conservatively advected KE minus the KE of the advected
                 // momentum): returned to the enthalpy, so that total energy is conserved
                 // and shocks move at the right speed.
-                let net_px = w.fxmx[fr] - w.fxmx[fl] + w.fymx[ft] - w.fymx[fb];
-                let net_py = w.fxmy[fr] - w.fxmy[fl] + w.fymy[ft] - w.fymy[fb];
-                let net_k = w.fxk[fr] - w.fxk[fl] + w.fyk[ft] - w.fyk[fb];
-                let px = w.mg1[c] * ugx - dt * net_px;
-                let py = w.mg1[c] * ugy - dt * net_py;
+                let net_px = fxmx[i + 1] - fxmx[i] + fymx_t[i] - fymx_b[i];
+                let net_py = fxmy[i + 1] - fxmy[i] + fymy_t[i] - fymy_b[i];
+                let net_k = fxk[i + 1] - fxk[i] + fyk_t[i] - fyk_b[i];
+                let px = mg1[i] * ugx - dt * net_px;
+                let py = mg1[i] * ugy - dt * net_py;
                 let diss = if mg > floor {
-                    0.5 * w.mg1[c] * (ugx * ugx + ugy * ugy)
+                    0.5 * mg1[i] * (ugx * ugx + ugy * ugy)
                         - dt * net_k
                         - 0.5 * (px * px + py * py) / mg
                 } else {
                     0.0
                 };
-                w.pnx[c] = px;
-                w.pny[c] = py;
-                w.work[c] = work;
-                w.diss[c] = diss;
+                pnx_o[i] = px;
+                pny_o[i] = py;
+                work_o[i] = work;
+                diss_o[i] = diss;
                 let heat = work + diss;
-                let share = w.share_s[c];
-                let h = w.mg1[c] * w.hg1[c] - dt * net_h + heat * (1.0 - share);
+                let share = share_s[i];
+                let h = mg1[i] * hg1[i] - dt * net_h + heat * (1.0 - share);
                 let ts_new = if share > 0.0 {
-                    w.ts1[c] + heat * share / (w.ms1t[c] * m.cp_solid)
+                    ts1[i] + heat * share / (ms1t[i] * m.cp_solid)
                 } else {
-                    w.ts1[c]
+                    ts1[i]
                 };
-                w.ts_new[c] = ts_new;
-                w.mg_new[c] = mg;
-                w.ms_new[c] = ms;
-                w.hg_new[c] = h;
+                ts_new_o[i] = ts_new;
+                mg_new_o[i] = mg;
+                ms_new_o[i] = ms;
+                hg_new_o[i] = h;
                 let (vol_g, dvg) = if mg > floor {
                     let tg = m.gas_temperature(h / mg);
-                    w.tg_new[c] = tg;
+                    tg_new_o[i] = tg;
                     let rg = m.gas_density(p, tg);
                     // Compressibility with the heat of compression: dTg/dp = θg V (1 −
                     // share_s)/(Mg Cpg) (adiabatic when the exchange is slow).
                     let drdp = m.gas_density_dp(tg)
-                        + m.gas_density_dt(p, tg) * w.theta_g0[c] * v * (1.0 - share)
+                        + m.gas_density_dt(p, tg) * theta_g0[i] * v * (1.0 - share)
                             / (mg * m.cp_gas);
                     // In a violent expansion (Mg' ≪ θg V ρg) the heat of compression
                     // can exceed the isothermal response and make this negative; the
@@ -1419,13 +1526,13 @@ impl Model {
                         0.5 * (1.0 - 1.0 / (m.eos_bg * m.cp_gas)).max(0.0) * m.gas_density_dp(tg);
                     (mg / rg, mg * drdp.max(floor) / (rg * rg))
                 } else {
-                    w.tg_new[c] = w.tg1[c];
-                    (mg.max(0.0) / m.gas_density(p, w.tg1[c]), 0.0)
+                    tg_new_o[i] = tg1[i];
+                    (mg.max(0.0) / m.gas_density(p, tg1[i]), 0.0)
                 };
                 let (vol_s, dvs) = if ms > floor {
                     let rs = m.solid_density(p, ts_new);
                     let dtdp = if share > 0.0 {
-                        w.theta_g0[c] * v * share / (w.ms1t[c] * m.cp_solid)
+                        theta_g0[i] * v * share / (ms1t[i] * m.cp_solid)
                     } else {
                         0.0
                     };
@@ -1436,16 +1543,16 @@ impl Model {
                     (0.0, 0.0)
                 };
                 let r = v - vol_g - vol_s;
-                w.resid[c] = r;
+                resid_o[i] = r;
                 let rel = (r / v).abs();
                 let rel = if rel.is_nan() { f64::INFINITY } else { rel };
                 if rel > worst {
                     worst = rel;
-                    worst_cell = c;
+                    worst_cell = base + i;
                 }
                 if assemble {
                     // Keep the diagonal strictly positive even for vanished phases.
-                    self.system.diag[c] = (dvg + dvs).max(1e-30 * v / p.max(1.0)) + w.jdiag[c];
+                    diag[i] = (dvg + dvs).max(1e-30 * v / p.max(1.0)) + jdiag[i];
                 }
             }
         }
