@@ -1089,41 +1089,66 @@ impl Model {
         let m = self.material;
         let w = &mut self.w;
         let floor = MASS_FLOOR * v;
-        // Cell pressure gradient from face pressures.
+        // Cell pressure gradient from face pressures, one row at a time on row slices
+        // (a pressure side gives its pressure on the face, any other side the cell's).
+        let side_p = |side: Side| match *self.boundaries.side(side) {
+            BoundaryCondition::Pressure { pressure, .. } => Some(pressure),
+            _ => None,
+        };
+        let (p_left, p_right) = (side_p(Side::Left), side_p(Side::Right));
+        let (p_bottom, p_top) = (side_p(Side::Bottom), side_p(Side::Top));
         for j in 0..ny {
+            let base = nx * j;
+            let row = base..base + nx;
+            let pr_ = &w.p[row.clone()];
+            let pb_ = (j > 0).then(|| &w.p[base - nx..base]);
+            let pt_ = (j + 1 < ny).then(|| &w.p[base + nx..base + 2 * nx]);
+            let (uhgx, uhgy, beta_g) = (
+                &w.uhgx[row.clone()],
+                &w.uhgy[row.clone()],
+                &w.beta_g[row.clone()],
+            );
+            let gpx = &mut w.gpx[row.clone()];
+            let gpy = &mut w.gpy[row.clone()];
+            let ulx = &mut w.ulx[row.clone()];
+            let uly = &mut w.uly[row.clone()];
+            let kel = &mut w.kel[row];
             for i in 0..nx {
-                let c = g.cell(i, j);
-                let pc = w.p[c];
-                let face_p = |inside: bool, nb: usize, side: Side| -> f64 {
-                    if inside {
-                        0.5 * (pc + w.p[nb])
-                    } else {
-                        match *self.boundaries.side(side) {
-                            BoundaryCondition::Pressure { pressure, .. } => pressure,
-                            _ => pc,
-                        }
-                    }
+                let pc = pr_[i];
+                let pl = if i > 0 {
+                    0.5 * (pc + pr_[i - 1])
+                } else {
+                    p_left.unwrap_or(pc)
                 };
-                let pl = face_p(i > 0, c.wrapping_sub(1), Side::Left);
-                let pr = face_p(i + 1 < nx, c + 1, Side::Right);
-                let pb = face_p(j > 0, c.wrapping_sub(nx), Side::Bottom);
-                let pt = face_p(j + 1 < ny, c + nx, Side::Top);
+                let pr = if i + 1 < nx {
+                    0.5 * (pc + pr_[i + 1])
+                } else {
+                    p_right.unwrap_or(pc)
+                };
+                let pb = match pb_ {
+                    Some(pb_) => 0.5 * (pc + pb_[i]),
+                    None => p_bottom.unwrap_or(pc),
+                };
+                let pt = match pt_ {
+                    Some(pt_) => 0.5 * (pc + pt_[i]),
+                    None => p_top.unwrap_or(pc),
+                };
                 let (gx, gy) = ((pr - pl) / dx, (pt - pb) / dy);
-                w.gpx[c] = gx;
-                w.gpy[c] = gy;
+                gpx[i] = gx;
+                gpy[i] = gy;
                 // Lagrangian gas velocity and its kinetic energy, for the face fluxes.
-                let ux = w.uhgx[c] - w.beta_g[c] * gx;
-                let uy = w.uhgy[c] - w.beta_g[c] * gy;
-                w.ulx[c] = ux;
-                w.uly[c] = uy;
-                w.kel[c] = 0.5 * (ux * ux + uy * uy);
+                let ux = uhgx[i] - beta_g[i] * gx;
+                let uy = uhgy[i] - beta_g[i] * gy;
+                ulx[i] = ux;
+                uly[i] = uy;
+                kel[i] = 0.5 * (ux * ux + uy * uy);
             }
         }
         w.out_gas = 0.0;
         w.out_enthalpy = 0.0;
         if assemble {
-            self.system.ax.fill(0.0);
-            self.system.ay.fill(0.0);
+            // Every interior face coefficient is written below; the boundary entries of
+            // `ax`/`ay` are never read (nor written: they stay zero).
             w.jdiag.fill(0.0);
         }
         // One face between cell `lo` (lower coordinate) and `hi`; `axis` 0 = x.
