@@ -793,41 +793,60 @@ impl Model {
     }
 
     fn exchange(&mut self, dt: f64) -> Result<(), StepError> {
+        let n = self.grid.n_cells();
         let v = self.grid.cell_volume();
         let m = self.material;
         let w = &mut self.w;
         let scale = m.gas_constant_molar / m.activation_energy;
         w.max_dtemp = 0.0;
-        for c in 0..self.grid.n_cells() {
+        let burn_px_ = &mut w.burn_px[..n];
+        let burn_py_ = &mut w.burn_py[..n];
+        let burnt_ = &mut w.burnt[..n];
+        let kx_ = &mut w.kx[..n];
+        let mg1_ = &mut w.mg1[..n];
+        let ms_ = &w.ms[..n];
+        let ms1_ = &mut w.ms1[..n];
+        let ms1t_ = &mut w.ms1t[..n];
+        let mst_ = &w.mst[..n];
+        let qs_ = &mut w.qs[..n];
+        let rate_ = &mut w.rate[..n];
+        let tg1_ = &mut w.tg1[..n];
+        let ts_ = &w.ts[..n];
+        let ts1_ = &mut w.ts1[..n];
+        let ugx1_ = &mut w.ugx1[..n];
+        let ugy1_ = &mut w.ugy1[..n];
+        let usx_ = &w.usx[..n];
+        let usy_ = &w.usy[..n];
+        for c in 0..n {
             let p = self.gas.pressure[c];
             let mg = self.gas.mass[c];
             let tg = self.gas.temperature[c];
             // Nearest-cell solid (see solid.rs): what the particles of this cell hold.
-            let ms = w.mst[c];
-            let ts = if ms > 0.0 { w.ts[c] } else { tg };
+            let ms = mst_[c];
+            let ts = if ms > 0.0 { ts_[c] } else { tg };
             let theta_s = (ms / (m.solid_density(p, ts) * v)).clamp(0.0, 1.0);
             let theta_g = (mg / (m.gas_density(p, tg) * v)).clamp(0.0, 1.0);
             let qs = self.heat_solid[c];
             let qg = self.heat_gas[c];
             let active = ms > 0.0 || qs != 0.0 || qg != 0.0;
             if !active || ms + mg <= 0.0 {
-                w.ms1[c] = w.ms[c];
-                w.ms1t[c] = ms;
-                w.mg1[c] = mg;
-                w.ts1[c] = ts;
-                w.tg1[c] = tg;
-                w.burnt[c] = 0.0;
-                w.burn_px[c] = 0.0;
-                w.burn_py[c] = 0.0;
-                w.kx[c] = 0.0;
-                w.rate[c] = 0.0;
-                w.qs[c] = 0.0;
-                w.ugx1[c] = self.gas.velocity_x[c];
-                w.ugy1[c] = self.gas.velocity_y[c];
+                ms1_[c] = ms_[c];
+                ms1t_[c] = ms;
+                mg1_[c] = mg;
+                ts1_[c] = ts;
+                tg1_[c] = tg;
+                burnt_[c] = 0.0;
+                burn_px_[c] = 0.0;
+                burn_py_[c] = 0.0;
+                kx_[c] = 0.0;
+                rate_[c] = 0.0;
+                qs_[c] = 0.0;
+                ugx1_[c] = self.gas.velocity_x[c];
+                ugy1_[c] = self.gas.velocity_y[c];
                 continue;
             }
-            let slip = ((self.gas.velocity_x[c] - w.usx[c]).powi(2)
-                + (self.gas.velocity_y[c] - w.usy[c]).powi(2))
+            let slip = ((self.gas.velocity_x[c] - usx_[c]).powi(2)
+                + (self.gas.velocity_y[c] - usy_[c]).powi(2))
             .sqrt();
             let laws = CellLaws {
                 material: &m,
@@ -856,21 +875,21 @@ impl Model {
                         message: e.to_string(),
                     }
                 })?;
-            w.ms1t[c] = out.solid_mass;
+            ms1t_[c] = out.solid_mass;
             // The smooth solid mass of the pressure equation loses the same fraction.
-            w.ms1[c] = if ms > 0.0 {
-                w.ms[c] * (out.solid_mass / ms)
+            ms1_[c] = if ms > 0.0 {
+                ms_[c] * (out.solid_mass / ms)
             } else {
                 // A heat source on a cell without particles of its own: nothing burns.
-                w.ms[c]
+                ms_[c]
             };
-            w.mg1[c] = out.gas_mass;
-            w.ts1[c] = out.solid_temperature;
-            w.tg1[c] = out.gas_temperature;
-            w.burnt[c] = out.burnt_mass;
+            mg1_[c] = out.gas_mass;
+            ts1_[c] = out.solid_temperature;
+            tg1_[c] = out.gas_temperature;
+            burnt_[c] = out.burnt_mass;
             // Exchange conductance Ke θs θg V at the end state (W/(m K)), for sharing
             // the pressure work of this step between the phases.
-            w.kx[c] = if out.theta_s > 0.0 && out.theta_g > 0.0 && out.solid_mass > 0.0 {
+            kx_[c] = if out.theta_s > 0.0 && out.theta_g > 0.0 && out.solid_mass > 0.0 {
                 let end = LocalState {
                     pressure: p,
                     solid_temperature: out.solid_temperature,
@@ -882,7 +901,7 @@ impl Model {
             } else {
                 0.0
             };
-            w.rate[c] = out.reaction_rate;
+            rate_[c] = out.reaction_rate;
             let rel = |t1: f64, t0: f64| (t1 - t0).abs() / (scale * t0.min(t1) * t0.min(t1));
             if ms > 0.0 {
                 w.max_dtemp = w.max_dtemp.max(rel(out.solid_temperature, ts));
@@ -890,17 +909,17 @@ impl Model {
             if mg > 0.0 {
                 w.max_dtemp = w.max_dtemp.max(rel(out.gas_temperature, tg));
             }
-            w.qs[c] = out.source_energy;
-            w.burn_px[c] = out.burnt_mass * w.usx[c];
-            w.burn_py[c] = out.burnt_mass * w.usy[c];
+            qs_[c] = out.source_energy;
+            burn_px_[c] = out.burnt_mass * usx_[c];
+            burn_py_[c] = out.burnt_mass * usy_[c];
             // The new gas carries the solid's momentum (4), (5).
             let mg1 = out.gas_mass;
             if mg1 > 0.0 {
-                w.ugx1[c] = (mg * self.gas.velocity_x[c] + out.burnt_mass * w.usx[c]) / mg1;
-                w.ugy1[c] = (mg * self.gas.velocity_y[c] + out.burnt_mass * w.usy[c]) / mg1;
+                ugx1_[c] = (mg * self.gas.velocity_x[c] + out.burnt_mass * usx_[c]) / mg1;
+                ugy1_[c] = (mg * self.gas.velocity_y[c] + out.burnt_mass * usy_[c]) / mg1;
             } else {
-                w.ugx1[c] = w.usx[c];
-                w.ugy1[c] = w.usy[c];
+                ugx1_[c] = usx_[c];
+                ugy1_[c] = usy_[c];
             }
         }
         Ok(())
@@ -909,6 +928,7 @@ impl Model {
     /// Gas viscous force (explicit), then the 2×2 backward-Euler drag per cell giving
     /// `û_k` and the mobilities `β_k` with `u_k = û_k − β_k ∇p`.
     fn forces_and_drag(&mut self, dt: f64) {
+        let n = self.grid.n_cells();
         let g = self.grid;
         let (nx, ny) = (g.nx(), g.ny());
         let (dx, dy) = (g.dx(), g.dy());
@@ -974,53 +994,72 @@ impl Model {
             }
         }
         let floor = MASS_FLOOR * v;
-        for c in 0..g.n_cells() {
-            let mg = w.mg1[c];
-            let ms = w.ms1[c];
-            let theta_g = w.theta_g0[c];
-            let theta_s = (ms / (w.rho_s[c] * v)).clamp(0.0, 1.0);
+        let beta_g_ = &mut w.beta_g[..n];
+        let beta_s_ = &mut w.beta_s[..n];
+        let mg1_ = &w.mg1[..n];
+        let momx_ = &w.momx[..n];
+        let momy_ = &w.momy[..n];
+        let ms1_ = &w.ms1[..n];
+        let rho_g_ = &w.rho_g[..n];
+        let rho_s_ = &w.rho_s[..n];
+        let tg1_ = &w.tg1[..n];
+        let theta_g0_ = &w.theta_g0[..n];
+        let ts1_ = &w.ts1[..n];
+        let ugx1_ = &w.ugx1[..n];
+        let ugy1_ = &w.ugy1[..n];
+        let uhgx_ = &mut w.uhgx[..n];
+        let uhgy_ = &mut w.uhgy[..n];
+        let uhsx_ = &mut w.uhsx[..n];
+        let uhsy_ = &mut w.uhsy[..n];
+        let usx_ = &w.usx[..n];
+        let usy_ = &w.usy[..n];
+        for c in 0..n {
+            let mg = mg1_[c];
+            let ms = ms1_[c];
+            let theta_g = theta_g0_[c];
+            let theta_s = (ms / (rho_s_[c] * v)).clamp(0.0, 1.0);
             let bg = mg.max(floor) / dt;
-            let ugx = w.ugx1[c] + if mg > floor { dt * w.momx[c] / mg } else { 0.0 };
-            let ugy = w.ugy1[c] + if mg > floor { dt * w.momy[c] / mg } else { 0.0 };
+            let ugx = ugx1_[c] + if mg > floor { dt * momx_[c] / mg } else { 0.0 };
+            let ugy = ugy1_[c] + if mg > floor { dt * momy_[c] / mg } else { 0.0 };
             if ms <= floor {
                 // No solid: the gas alone; a phantom solid velocity follows the gas.
-                w.uhgx[c] = ugx;
-                w.uhgy[c] = ugy;
-                w.beta_g[c] = v * theta_g / bg;
-                w.uhsx[c] = ugx;
-                w.uhsy[c] = ugy;
-                w.beta_s[c] = w.beta_g[c];
+                uhgx_[c] = ugx;
+                uhgy_[c] = ugy;
+                beta_g_[c] = v * theta_g / bg;
+                uhsx_[c] = ugx;
+                uhsy_[c] = ugy;
+                beta_s_[c] = beta_g_[c];
                 continue;
             }
             let fixed = self.params.solid_fixed;
             let a = ms / dt;
-            let slip = ((ugx - w.usx[c]).powi(2) + (ugy - w.usy[c]).powi(2)).sqrt();
+            let slip = ((ugx - usx_[c]).powi(2) + (ugy - usy_[c]).powi(2)).sqrt();
             let d = if mg > floor {
-                let t_sel = m.regime_temperature(w.ts1[c], w.tg1[c]);
+                let t_sel = m.regime_temperature(ts1_[c], tg1_[c]);
                 let th = theta_g.clamp(1e-12, 1.0);
-                let kgs = m.drag_coefficient(t_sel, th, w.rho_g[c], slip);
+                let kgs = m.drag_coefficient(t_sel, th, rho_g_[c], slip);
                 (self.coupling[c] * v * theta_s * theta_g * kgs).min(1e30)
             } else {
                 0.0
             };
             if fixed {
                 // A fixed bed: infinite solid inertia.
-                w.uhsx[c] = 0.0;
-                w.uhsy[c] = 0.0;
-                w.beta_s[c] = 0.0;
-                w.uhgx[c] = bg * ugx / (bg + d);
-                w.uhgy[c] = bg * ugy / (bg + d);
-                w.beta_g[c] = v * theta_g / (bg + d);
+                uhsx_[c] = 0.0;
+                uhsy_[c] = 0.0;
+                beta_s_[c] = 0.0;
+                uhgx_[c] = bg * ugx / (bg + d);
+                uhgy_[c] = bg * ugy / (bg + d);
+                beta_g_[c] = v * theta_g / (bg + d);
                 continue;
             }
             let det = a * bg + d * (a + bg);
-            let (usx, usy) = (w.usx[c], w.usy[c]);
-            w.uhsx[c] = ((bg + d) * a * usx + d * bg * ugx) / det;
-            w.uhsy[c] = ((bg + d) * a * usy + d * bg * ugy) / det;
-            w.uhgx[c] = (d * a * usx + (a + d) * bg * ugx) / det;
-            w.uhgy[c] = (d * a * usy + (a + d) * bg * ugy) / det;
-            w.beta_s[c] = v * ((bg + d) * theta_s + d * theta_g) / det;
-            w.beta_g[c] = v * (d * theta_s + (a + d) * theta_g) / det;
+            let (usx, usy) = (usx_[c], usy_[c]);
+            uhsx_[c] = ((bg + d) * a * usx + d * bg * ugx) / det;
+            uhsy_[c] = ((bg + d) * a * usy + d * bg * ugy) / det;
+            uhgx_[c] = (d * a * usx + (a + d) * bg * ugx) / det;
+            uhgy_[c] = (d * a * usy + (a + d) * bg * ugy) / det;
+            beta_s_[c] = v * ((bg + d) * theta_s + d * theta_g) / det;
+            beta_g_[c] = v * (d * theta_s + (a + d) * theta_g) / det;
         }
         // Face densities: (Mk/V) of each cell and its limited slopes.
         w.sqx_g.fill(0.0);
