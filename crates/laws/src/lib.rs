@@ -38,5 +38,5 @@ pub use drag::DragRegime;
 pub use error::LawError;
 pub use evaluate::{Evaluation, State};
 pub use heat::NusseltRegime;
-pub use material::{Material, RegimeTemperature, PBX9501};
+pub use material::{Material, PhiNormalization, RegimeTemperature, PBX9501};
 pub use reaction::ReactionRates;

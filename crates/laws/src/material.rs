@@ -20,6 +20,19 @@ pub enum RegimeTemperature {
     Gas,
 }
 
+/// Which temperature normalises α and β of the φ correction (15) (decision A13 of
+/// `docs/model.md`; not listed in MODEL.md §9).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PhiNormalization {
+    /// As MODEL.md prints (15): `α = (Tg − Ts)/Ts`, `β = E (Tg − Ts)/(R0 Ts²)` (default).
+    #[default]
+    Solid,
+    /// As in the large-activation-energy flame-speed correction the formula comes from
+    /// (Williams, *Combustion Theory*), normalised by the burnt (gas) temperature:
+    /// `α = (Tg − Ts)/Tg`, `β = E (Tg − Ts)/(R0 Tg²)`. For sensitivity studies.
+    Gas,
+}
+
 /// Parameters of the two-phase explosive model; [`Default`] is PBX 9501 and its product
 /// gas (MODEL.md §7), converted to SI.
 ///
@@ -92,6 +105,9 @@ pub struct Material {
     /// Which temperature selects the regimes of (17) and (18). Default
     /// [`RegimeTemperature::Solid`] (decision A3).
     pub regime_temperature: RegimeTemperature,
+    /// Which temperature normalises α and β in the φ correction (15). Default
+    /// [`PhiNormalization::Solid`], as printed (decision A13).
+    pub phi_normalization: PhiNormalization,
 }
 
 /// PBX 9501 with its product gas 4N2 + 4H2O + 4CO: the paper's constants (MODEL.md §7) in
@@ -123,6 +139,7 @@ pub const PBX9501: Material = Material {
     drag_scale: 1.0,
     nusselt_scale: 1.0,
     regime_temperature: RegimeTemperature::Solid,
+    phi_normalization: PhiNormalization::Solid,
 };
 
 impl Default for Material {

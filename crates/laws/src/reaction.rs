@@ -77,8 +77,13 @@ impl Material {
     /// Source: paper eq. (15).
     #[inline]
     pub fn phi(&self, ts: f64, tg: f64) -> f64 {
-        let alpha = (tg - ts) / ts;
-        let beta = (self.activation_energy * (tg - ts) / (self.gas_constant_molar * ts * ts))
+        // Decision A13: the normalising temperature (Ts as printed, or Tg).
+        let tn = match self.phi_normalization {
+            crate::PhiNormalization::Solid => ts,
+            crate::PhiNormalization::Gas => tg,
+        };
+        let alpha = (tg - ts) / tn;
+        let beta = (self.activation_energy * (tg - ts) / (self.gas_constant_molar * tn * tn))
             .max(BETA_MIN);
         std::f64::consts::SQRT_2 / beta * (1.0 + (PHI_CONSTANT - 3.0 * alpha) / beta)
     }
@@ -133,6 +138,26 @@ mod tests {
     fn phi_at_equal_temperatures() {
         let want = std::f64::consts::SQRT_2 / 2.0 * (1.0 + 1.344 / 2.0);
         assert!((PBX9501.phi(500.0, 500.0) - want).abs() < 1e-15);
+    }
+
+    /// A13: with the gas normalisation, φ at (300 K, 1300 K) follows the same formula with
+    /// Tg in place of Ts; computed here from the formula, independently of `phi`.
+    #[test]
+    fn phi_gas_normalisation() {
+        let m = crate::Material {
+            phi_normalization: crate::PhiNormalization::Gas,
+            ..PBX9501
+        };
+        let (ts, tg) = (300.0_f64, 1300.0_f64);
+        let (e, r0) = (149_000.0, 8.31439);
+        let beta = (e * (tg - ts) / (r0 * tg * tg)).max(2.0);
+        let alpha = (tg - ts) / tg;
+        let want = std::f64::consts::SQRT_2 / beta * (1.0 + (1.344 - 3.0 * alpha) / beta);
+        assert!((m.phi(ts, tg) - want).abs() <= 1e-15 * want.abs());
+        // The printed (solid) normalisation differs by more than an order of magnitude here.
+        assert!(m.phi(ts, tg) / PBX9501.phi(ts, tg) > 10.0);
+        // At equal temperatures both give the same (β clamped at 2).
+        assert_eq!(m.phi(500.0, 500.0), PBX9501.phi(500.0, 500.0));
     }
 
     #[test]
