@@ -394,8 +394,9 @@ pub fn convergence(case: &Path, settings: &StudySettings) -> Result<()> {
 /// The documented uncertain inputs (what `sensitivity` varies by default).
 /// An entry `PATH=VALUE` is a discrete alternative (a choice, not a number): its row
 /// compares Tc with the alternative against the base case.
-pub const DEFAULT_SENSITIVITY_PARAMS: [&str; 12] = [
+pub const DEFAULT_SENSITIVITY_PARAMS: [&str; 13] = [
     "material.regime_temperature=Gas",
+    "material.phi_normalization=Gas",
     "material.arrhenius_z",
     "material.activation_energy",
     "material.h_formation_solid",
