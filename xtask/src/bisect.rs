@@ -33,6 +33,10 @@ pub enum Verdict {
     /// No ignition.
     #[serde(rename = "NO_GO")]
     NoGo,
+    /// The run stopped on a numerical failure before a verdict: it takes no part in the
+    /// bracket, and the caller reports it loudly.
+    #[serde(rename = "FAILED")]
+    Failed,
 }
 
 impl std::fmt::Display for Verdict {
@@ -40,6 +44,7 @@ impl std::fmt::Display for Verdict {
         f.write_str(match self {
             Verdict::Go => "GO",
             Verdict::NoGo => "NO_GO",
+            Verdict::Failed => "FAILED",
         })
     }
 }
@@ -58,6 +63,9 @@ pub struct RunRecord {
     /// Whether the result came from the cache.
     #[serde(default)]
     pub cached: bool,
+    /// For a FAILED run, the diagnostic of the numerical failure.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
 }
 
 /// Search settings.
@@ -203,18 +211,45 @@ pub fn find_tc(
     run_batch(initial, &mut runs)?;
     let mut step = params.step;
     while bracket(&runs).is_none() {
-        let lowest = runs
-            .iter()
+        let decided = || runs.iter().filter(|r| r.verdict != Verdict::Failed);
+        if decided().next().is_none() {
+            return Err(SearchError::Run {
+                temperature: runs[0].temperature_k,
+                message: "every run of the first batch failed numerically".into(),
+            });
+        }
+        let lowest = decided()
             .map(|r| r.temperature_k)
             .fold(f64::INFINITY, f64::min);
-        let highest = runs
-            .iter()
+        let highest = decided()
             .map(|r| r.temperature_k)
             .fold(f64::NEG_INFINITY, f64::max);
         // Expand away from what we see: down from the lowest GO if everything is GO,
-        // up from the highest NO GO if everything is NO GO.
-        let all_go = runs.iter().all(|r| r.verdict == Verdict::Go);
+        // up from the highest NO GO if everything is NO GO (failed runs do not count).
+        let all_go = decided().all(|r| r.verdict == Verdict::Go);
         let mut batch = Vec::with_capacity(params.jobs);
+        // A failure above the highest NO GO caps the expansion: probe between the two
+        // instead of stepping further up into failing territory.
+        let cap = runs
+            .iter()
+            .filter(|r| r.verdict == Verdict::Failed && r.temperature_k > highest)
+            .map(|r| r.temperature_k)
+            .fold(f64::INFINITY, f64::min);
+        if !all_go && cap.is_finite() {
+            if cap - highest <= 2.0 * params.tol {
+                return Err(SearchError::Run {
+                    temperature: cap,
+                    message: format!(
+                        "no GO found: every run up to {highest} K was NO_GO and the run at \
+                         {cap} K failed numerically"
+                    ),
+                });
+            }
+            let n = params.jobs;
+            batch.extend((1..=n).map(|k| highest + (cap - highest) * k as f64 / (n + 1) as f64));
+            run_batch(batch, &mut runs)?;
+            continue;
+        }
         for k in 0..params.jobs {
             let offset = step * f64::powi(2.0, k as i32);
             // Clamp to the limits so that the limit itself is tried once before giving up.
@@ -240,10 +275,17 @@ pub fn find_tc(
         run_batch(batch, &mut runs)?;
     }
 
-    // 2. k-section.
+    // 2. k-section. A failed run inside the bracket stops the narrowing: the bracket
+    // is reported as it stands (wider than asked), with the failure in `runs`.
     loop {
         let (a, b) = bracket(&runs).expect("a bracket, once found, persists");
         if b - a <= 2.0 * params.tol {
+            break;
+        }
+        let failed_inside = runs
+            .iter()
+            .any(|r| r.verdict == Verdict::Failed && r.temperature_k > a && r.temperature_k < b);
+        if failed_inside {
             break;
         }
         let n = params.jobs;
@@ -339,6 +381,7 @@ mod tests {
                     ignition_time_s: (t >= tc).then_some(1e-3),
                     wall_time_s: 0.0,
                     cached: false,
+                    failure: None,
                 })
                 .collect())
         }
@@ -346,6 +389,55 @@ mod tests {
 
     fn run(params: SearchParams, mut eval: impl Evaluator) -> Result<Study, SearchError> {
         find_tc(&params, &mut eval, &mut |_| {})
+    }
+
+    /// GO at and above `tc`, but runs above `fail_above` (or inside `fail_band`) fail.
+    fn failing(
+        tc: f64,
+        fail_above: f64,
+        fail_band: (f64, f64),
+    ) -> impl FnMut(&[f64]) -> Result<Vec<RunRecord>, SearchError> {
+        let mut inner = threshold(tc);
+        move |temps: &[f64]| {
+            let mut recs = inner(temps)?;
+            for r in &mut recs {
+                let t = r.temperature_k;
+                if t > fail_above || (t > fail_band.0 && t < fail_band.1) {
+                    r.verdict = Verdict::Failed;
+                    r.ignition_time_s = None;
+                    r.failure = Some("synthetic failure".into());
+                }
+            }
+            Ok(recs)
+        }
+    }
+
+    #[test]
+    fn failed_runs_are_kept_out_of_the_bracket() {
+        // Runs above 840 K fail: the expansion (600; 625, 650; 750, 850) meets a failure
+        // at 850 K and then probes below it, which still brackets the 800 K threshold.
+        let params = SearchParams {
+            jobs: 2,
+            ..SearchParams::default()
+        };
+        let s = run(params, failing(800.0, 840.0, (0.0, 0.0))).unwrap();
+        assert!((s.tc_k - 800.0).abs() <= 0.5, "got {}", s.tc_k);
+        assert!(s.runs.iter().any(|r| r.verdict == Verdict::Failed));
+        // Every FAILED run is above 840 K, i.e. none is an end of the bracket.
+        for r in s.runs.iter().filter(|r| r.verdict == Verdict::Failed) {
+            assert!(r.temperature_k > 840.0);
+        }
+    }
+
+    #[test]
+    fn a_failure_inside_the_bracket_stops_the_narrowing() {
+        // The band 610–615 K fails; Tc = 612 K lies in it, so the bracket cannot close.
+        let s = run(SearchParams::default(), failing(612.0, 1e9, (610.0, 615.0))).unwrap();
+        assert!(s.no_go_k < 612.0 && s.go_k >= 612.0, "{s:?}");
+        assert!(s.go_k - s.no_go_k > 1.0, "bracket should stay wide: {s:?}");
+        assert!(s.runs.iter().any(|r| r.verdict == Verdict::Failed
+            && r.temperature_k > s.no_go_k
+            && r.temperature_k < s.go_k));
     }
 
     #[test]
@@ -428,6 +520,7 @@ mod tests {
                         ignition_time_s: None,
                         wall_time_s: 0.0,
                         cached: false,
+                        failure: None,
                     }
                 })
                 .collect())

@@ -145,6 +145,7 @@ mod tests {
                         ignition_time_s: None,
                         wall_time_s: 1.0,
                         cached: false,
+                        failure: None,
                     };
                     cache.put(&key, &rec).unwrap();
                     out.push(rec);

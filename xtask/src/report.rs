@@ -83,7 +83,11 @@ pub fn run_line(r: &RunRecord) -> String {
         ignition,
         r.wall_time_s,
         if r.cached { "  (cached)" } else { "" }
-    )
+    ) + &r
+        .failure
+        .as_ref()
+        .map(|f| format!("  [{f}]"))
+        .unwrap_or_default()
 }
 
 #[cfg(test)]
@@ -100,6 +104,7 @@ mod tests {
                 ignition_time_s: None,
                 wall_time_s: 1.5,
                 cached: false,
+                failure: None,
             },
             RunRecord {
                 temperature_k: 599.5,
@@ -107,6 +112,7 @@ mod tests {
                 ignition_time_s: Some(6.25e-3),
                 wall_time_s: 0.75,
                 cached: true,
+                failure: None,
             },
         ];
         let study = Study {

@@ -70,29 +70,39 @@ impl CaseEvaluator<'_> {
             .with_overrides(&[format!("hot_spots.temperature={t:?}")])
             .map_err(|e| err(e.to_string()))?;
         let started = Instant::now();
-        let outcome = execute(
+        let result = execute(
             &case,
             &RunOptions {
                 quiet: true,
                 ..Default::default()
             },
-        )
-        .map_err(|e| match e {
-            RunError::Numerical { .. } => err(format!(
-                "numerical failure (the run could not be completed): {e}"
-            )),
-            other => err(other.to_string()),
-        })?;
-        let s = outcome.summary;
-        let rec = RunRecord {
-            temperature_k: t,
-            verdict: match s.verdict {
-                RunVerdict::Go => Verdict::Go,
-                RunVerdict::NoGo => Verdict::NoGo,
+        );
+        let rec = match result {
+            Ok(outcome) => {
+                let s = outcome.summary;
+                RunRecord {
+                    temperature_k: t,
+                    verdict: match s.verdict {
+                        RunVerdict::Go => Verdict::Go,
+                        RunVerdict::NoGo => Verdict::NoGo,
+                    },
+                    ignition_time_s: s.ignition_time_s,
+                    wall_time_s: started.elapsed().as_secs_f64(),
+                    cached: false,
+                    failure: None,
+                }
+            }
+            // A numerical failure is a result of the model at this temperature: the run
+            // is recorded as FAILED (reported, kept out of the bracket), not fatal.
+            Err(e @ RunError::Numerical { .. }) => RunRecord {
+                temperature_k: t,
+                verdict: Verdict::Failed,
+                ignition_time_s: None,
+                wall_time_s: started.elapsed().as_secs_f64(),
+                cached: false,
+                failure: Some(e.to_string()),
             },
-            ignition_time_s: s.ignition_time_s,
-            wall_time_s: started.elapsed().as_secs_f64(),
-            cached: false,
+            Err(other) => return Err(err(other.to_string())),
         };
         // A failed cache write only costs a repeat later; the study goes on.
         if let Err(e) = self.cache.put(&key, &rec) {
@@ -157,6 +167,33 @@ pub fn critical_temperature(
             );
         }
         eprintln!("!!! The reported Tc is the lowest transition found.");
+    }
+    let failed: Vec<&RunRecord> = study
+        .runs
+        .iter()
+        .filter(|r| r.verdict == Verdict::Failed)
+        .collect();
+    if !failed.is_empty() {
+        eprintln!(
+            "!!! {} run(s) of {} FAILED numerically and take no part in the bracket:",
+            failed.len(),
+            case_path.display()
+        );
+        for r in &failed {
+            eprintln!(
+                "!!!   {:.3} K: {}",
+                r.temperature_k,
+                r.failure.as_deref().unwrap_or("(no diagnostic)")
+            );
+        }
+        if failed
+            .iter()
+            .any(|r| r.temperature_k > study.no_go_k && r.temperature_k < study.go_k)
+        {
+            eprintln!(
+                "!!! A failure lies inside the bracket: it was not narrowed to the tolerance."
+            );
+        }
     }
     Ok(StudyReport::new(
         case_path.display().to_string(),

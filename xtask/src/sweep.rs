@@ -300,6 +300,7 @@ mod tests {
                     ignition_time_s: Some(1e-3),
                     wall_time_s: 2.0,
                     cached: false,
+                    failure: None,
                 }],
                 anomalies: vec![],
             };

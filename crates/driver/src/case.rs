@@ -250,7 +250,9 @@ impl Default for Numerics {
 #[serde(default, deny_unknown_fields)]
 pub struct VerdictSpec {
     /// GO once the solid not consumed by the reaction (in the domain plus what left through
-    /// open sides) is below this fraction of the initial solid mass, in (0, 1). Default 0.5.
+    /// open sides) is below this fraction of the initial solid mass, in (0, 1). Default
+    /// 0.98: GO once 2 % has burnt, about nine cells' worth on the 21 × 21 paper grid
+    /// (decision A11).
     pub solid_fraction: f64,
     /// Stop the run as soon as the verdict is GO (it cannot change afterwards).
     /// Default true.
@@ -260,7 +262,7 @@ pub struct VerdictSpec {
 impl Default for VerdictSpec {
     fn default() -> Self {
         Self {
-            solid_fraction: 0.5,
+            solid_fraction: 0.98,
             stop_on_go: true,
         }
     }

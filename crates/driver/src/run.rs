@@ -1027,14 +1027,22 @@ fn run_loop(
         };
         st.dt_next = info.dt_next;
         let stalled = if info.dt_next.is_nan() || info.dt_next < case.numerics.min_dt {
-            Some(format!(
-                "the recommended time step {:e} s ({:?}) is below numerics.min_dt = {:e} s",
-                info.dt_next, info.limit, case.numerics.min_dt
+            let nx = model.grid().nx();
+            let at = info
+                .limit_cell
+                .map(|c| format!(" in cell ({}, {})", c % nx, c / nx))
+                .unwrap_or_default();
+            Some((
+                format!(
+                    "the recommended time step {:e} s ({:?}{at}) is below numerics.min_dt = {:e} s",
+                    info.dt_next, info.limit, case.numerics.min_dt
+                ),
+                info.limit_cell,
             ))
         } else if case.numerics.max_steps.is_some_and(|m| model.steps() >= m) {
-            Some(format!(
-                "numerics.max_steps = {} steps reached",
-                model.steps()
+            Some((
+                format!("numerics.max_steps = {} steps reached", model.steps()),
+                None,
             ))
         } else {
             None
@@ -1071,11 +1079,12 @@ fn run_loop(
             }
             None => advance_schedule(&model, &mut st, &sched),
         }
-        if let (Some(message), false) = (stalled, finished) {
+        if let (Some((message, cell)), false) = (stalled, finished) {
             progress.finish();
             let e = Stall {
                 message,
                 dt: info.dt_next,
+                cell,
             };
             return Err(fail(
                 &model,
@@ -1357,10 +1366,11 @@ fn fail(
     let e = match e {
         Failed::Step(e) => e,
         Failed::Stall(s) => {
+            let nx = model.grid().nx();
             let failure = Failure {
                 time_s: model.time(),
                 step: model.steps(),
-                cell: None,
+                cell: s.cell.map(|c| [c % nx, c / nx]),
                 quantity: "time_step".to_owned(),
                 value: s.dt,
                 message: s.message,
@@ -1409,6 +1419,8 @@ enum Failed {
 struct Stall {
     message: String,
     dt: f64,
+    /// The cell that set the collapsed time step, if a cell-local limit did.
+    cell: Option<usize>,
 }
 
 /// The final record, history row and summary of a failed run.

@@ -610,8 +610,11 @@ fn default_inflow_temperature() -> f64 {
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum BoundaryCondition {
     /// Constant pressure: the ghost state is gas at `pressure` (Pa); gas flowing *in*
-    /// carries `temperature` (K, default 300). Gas may leave freely; solid particles
-    /// crossing the side are removed (their mass is accounted as outflow).
+    /// carries `temperature` (K, default 300). Gas may leave freely. What the side does
+    /// to the solid is set once for all pressure sides by
+    /// [`Boundaries::solid_at_pressure_sides`] (decision A14): held (zero normal solid
+    /// velocity) by default, or free, when particles crossing the side are removed and
+    /// their mass is accounted as outflow.
     Pressure {
         /// Boundary pressure (Pa).
         pressure: f64,
@@ -678,6 +681,20 @@ fn default_layers() -> usize {
     1
 }
 
+/// What a constant-pressure side does to the solid (decision A14, docs/model.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolidAtPressureSides {
+    /// The solid is held: zero normal solid velocity at the side, free slip
+    /// tangentially, no solid flux; the gas still sees the side's pressure. The
+    /// domain is a piece of a larger bed whose solid beyond the side stays put.
+    #[default]
+    Confined,
+    /// The solid may leave: a particle crossing the side is removed and its mass,
+    /// momentum and enthalpy are counted as solid outflow.
+    Free,
+}
+
 /// Boundary conditions on the four sides plus any reduced-coupling layers.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -693,6 +710,9 @@ pub struct Boundaries {
     /// Layers of reduced phase coupling next to sides. Default: none.
     #[serde(default)]
     pub reduced_coupling: Vec<ReducedCoupling>,
+    /// What the pressure sides do to the solid (A14). Default: `confined`.
+    #[serde(default)]
+    pub solid_at_pressure_sides: SolidAtPressureSides,
 }
 
 impl Boundaries {
@@ -704,7 +724,27 @@ impl Boundaries {
             bottom: bc,
             top: bc,
             reduced_coupling: Vec::new(),
+            solid_at_pressure_sides: SolidAtPressureSides::default(),
         }
+    }
+
+    /// The same, with the given treatment of the solid at pressure sides.
+    pub fn with_solid_at_pressure_sides(mut self, s: SolidAtPressureSides) -> Self {
+        self.solid_at_pressure_sides = s;
+        self
+    }
+
+    /// Whether solid particles leave the domain through `side` (a pressure side with
+    /// a free solid).
+    pub fn solid_leaves(&self, side: Side) -> bool {
+        matches!(self.side(side), BoundaryCondition::Pressure { .. })
+            && self.solid_at_pressure_sides == SolidAtPressureSides::Free
+    }
+
+    /// Whether the normal solid velocity at `side` is zero (walls, and pressure sides
+    /// with a confined solid).
+    pub fn solid_held(&self, side: Side) -> bool {
+        !self.solid_leaves(side)
     }
 
     /// The condition on `side`.

@@ -70,8 +70,9 @@
 //! - Particle order is not stable: `burn` and `grid_to_particles` delete, remove and
 //!   re-sort particles. Per-particle arrays a caller keeps (e.g. for
 //!   [`BurnRate::PerParticle`]) must be rebuilt after those calls.
-//! - Walls clamp particles onto the wall; open (pressure) sides remove them into the
-//!   caller's [`CellSums`].
+//! - Walls and pressure sides that hold the solid clamp particles onto the side; open
+//!   sides (pressure sides with a free solid, A14) remove them into the caller's
+//!   [`CellSums`].
 
 pub mod burn;
 pub mod particles;

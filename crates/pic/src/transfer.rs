@@ -1,7 +1,7 @@
 //! Particle ↔ grid transfers (MODEL.md §6, equations (19)–(24)) and the workspace
 //! [`Transfer`] that owns their scratch memory.
 
-use ignis_grid::{Boundaries, BoundaryCondition, Cell, Field, Grid, Node, Side};
+use ignis_grid::{Boundaries, Cell, Field, Grid, Node, Side};
 use rayon::prelude::*;
 
 use crate::params::{PicError, SolidParams, TransferParams};
@@ -156,8 +156,8 @@ pub struct NodeUpdate<'a> {
 /// What [`Transfer::grid_to_particles`] did besides the update.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct G2pInfo {
-    /// Particles removed because they left through an open ([`BoundaryCondition::Pressure`])
-    /// side.
+    /// Particles removed because they left through an open side (a
+    /// [`ignis_grid::BoundaryCondition::Pressure`] side with `SolidAtPressureSides::Free`).
     pub removed: usize,
     /// Whether the particles were re-sorted by cell afterwards.
     pub sorted: bool,
@@ -175,7 +175,8 @@ pub struct Transfer<S: ShapeFunction<K> = Bilinear, const K: usize = 2> {
     shape: S,
     solid: SolidParams,
     params: TransferParams,
-    /// Left, right, bottom, top: whether the side is open (a pressure side).
+    /// Left, right, bottom, top: whether the side is open (a pressure side that lets
+    /// the solid leave, A14).
     open: [bool; 4],
     nodes: Scatter<8>,
     cells: Scatter<5>,
@@ -220,8 +221,7 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
     ) -> Result<Self, PicError> {
         solid.validate()?;
         params.validate()?;
-        let open =
-            Side::ALL.map(|s| matches!(boundaries.side(s), BoundaryCondition::Pressure { .. }));
+        let open = Side::ALL.map(|s| boundaries.solid_leaves(s));
         Ok(Self {
             grid: *grid,
             geo: Geometry::new(grid),
@@ -471,9 +471,9 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
     /// 3. strain rate (21) from `u*`: `ε̇ = sym Σ u*_g ⊗ ∇S`, stored on the particle;
     /// 4. deviatoric stress (22) with the von Mises cap (23);
     /// 5. position `x_p ← x_p + Δt Σ u*_g S`;
-    /// 6. boundaries: a particle beyond a wall side is put back on the wall (its
-    ///    coordinate clamped; velocity untouched — the grid's wall condition is what
-    ///    stops the solid); a particle beyond an open (pressure) side is removed and its
+    /// 6. boundaries: a particle beyond a wall or a confining pressure side is put back
+    ///    on the side (its coordinate clamped; velocity untouched — the grid's condition
+    ///    is what stops the solid); a particle beyond an open side is removed and its
     ///    mass, momentum, m·T and kinetic energy are added to `outflow` in the boundary
     ///    cell it left through;
     /// 7. if more than `sort_threshold` of the particles were out of cell order at the

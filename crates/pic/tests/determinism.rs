@@ -6,7 +6,7 @@
 mod common;
 
 use common::{random_particles, walls, Rng};
-use ignis_grid::{BoundaryCondition, Grid};
+use ignis_grid::{BoundaryCondition, Grid, SolidAtPressureSides};
 use ignis_pic::{
     BurnRate, CellFields, CellSums, NodeFields, NodeUpdate, Particles, SolidParams, Transfer,
     TransferParams, CHUNK,
@@ -27,6 +27,7 @@ fn run(threads: usize) -> (Vec<u64>, usize, usize) {
             pressure: 1e5,
             temperature: 300.0,
         };
+        bc.solid_at_pressure_sides = SolidAtPressureSides::Free;
         let params = TransferParams {
             pic_blend: 0.05,
             ..Default::default()

@@ -78,6 +78,10 @@ pub struct Budgets {
     pub pressure_work: f64,
     /// Cumulative energy added by the heat sources, J/m.
     pub source_energy: f64,
+    /// Cumulative work of the drag force returned to the enthalpy as heat
+    /// `Σ Δt V θsθg Kgs |ug − us|²` (decision A16), J/m.
+    #[serde(default)]
+    pub drag_heating: f64,
     /// Cumulative kinetic energy of the gas destroyed by the upwind transport of
     /// momentum and returned to the gas enthalpy (total-energy consistency), J/m.
     pub kinetic_dissipation: f64,
@@ -91,13 +95,14 @@ pub struct Budgets {
 impl Budgets {
     /// The energy balance of the model's enthalpy equations (8), (9):
     /// `enthalpy − enthalpy_initial − pressure_work − source_energy − kinetic_dissipation
-    /// + enthalpy_outflow`, J/m; zero up to round-off.
+    /// − drag_heating + enthalpy_outflow`, J/m; zero up to round-off.
     pub fn energy_imbalance(&self) -> f64 {
         self.enthalpy
             - self.enthalpy_initial
             - self.pressure_work
             - self.source_energy
             - self.kinetic_dissipation
+            - self.drag_heating
             + self.enthalpy_outflow
     }
 }
@@ -164,6 +169,10 @@ pub struct Checkpoint {
 /// Mass below which a phase counts as absent in a cell: this fraction of the cell
 /// volume times 1 kg/m³ (vanishing phases).
 const MASS_FLOOR: f64 = 1e-14;
+
+/// Volume fraction below which a phase of a cell counts as vanishing for the
+/// temperature-change limit of Δt (docs/numerics.md, vanishing phases).
+pub const VANISHING_FRACTION: f64 = 1e-6;
 
 /// Scratch for one step: allocated once, sized by the grid.
 #[derive(Debug)]
@@ -235,6 +244,10 @@ struct Work {
     pny: Vec<f64>,
     work: Vec<f64>,
     diss: Vec<f64>,
+    /// Drag conductance `V θsθg Kgs` per cell (kg/s per m) and the drag heat of the
+    /// step (J/m).
+    drag: Vec<f64>,
+    dheat: Vec<f64>,
     fys: Vec<f64>,
     // Per-step constants of the interior faces (x-faces then y-faces, grid face
     // indexing), the same expressions the face flux evaluates, hoisted out of the outer
@@ -246,6 +259,10 @@ struct Work {
     out_gas: f64,
     out_enthalpy: f64,
     max_dtemp: f64,
+    /// Cells of the largest temperature change, pressure change and burnt fraction.
+    dtemp_cell: usize,
+    dp_cell: usize,
+    burn_cell: usize,
 }
 
 impl Work {
@@ -321,12 +338,17 @@ impl Work {
             pny: c(),
             work: c(),
             diss: c(),
+            drag: c(),
+            dheat: c(),
             fys: fy(),
             xc: FaceConstants::new(nxf),
             yc: FaceConstants::new(nyf),
             out_gas: 0.0,
             out_enthalpy: 0.0,
             max_dtemp: 0.0,
+            dtemp_cell: 0,
+            dp_cell: 0,
+            burn_cell: 0,
         }
     }
 }
@@ -777,11 +799,18 @@ impl Model {
 
         // 8. Next time step.
         let (dt_next, limit) = self.next_dt(dt, burn_frac, max_dp, max_dtg);
+        let limit_cell = match limit {
+            DtLimit::TemperatureChange => Some(self.w.dtemp_cell),
+            DtLimit::PressureChange => Some(self.w.dp_cell),
+            DtLimit::BurnFraction => Some(self.w.burn_cell),
+            _ => None,
+        };
         Ok(StepInfo {
             dt,
             time: self.time,
             dt_next,
             limit,
+            limit_cell,
             outer_iterations,
             outer_residual,
             linear_iterations,
@@ -798,6 +827,7 @@ impl Model {
         let m = self.material;
         let w = &mut self.w;
         let scale = m.gas_constant_molar / m.activation_energy;
+        let t_floor = m.t_reference;
         w.max_dtemp = 0.0;
         let burn_px_ = &mut w.burn_px[..n];
         let burn_py_ = &mut w.burn_py[..n];
@@ -902,12 +932,32 @@ impl Model {
                 0.0
             };
             rate_[c] = out.reaction_rate;
-            let rel = |t1: f64, t0: f64| (t1 - t0).abs() / (scale * t0.min(t1) * t0.min(t1));
-            if ms > 0.0 {
-                w.max_dtemp = w.max_dtemp.max(rel(out.solid_temperature, ts));
+            // The change in units of R0 T²/E (the Arrhenius sensitivity), with T not
+            // below the reference temperature T0: below T0 nothing reacts, and the
+            // limit becomes a relative one, |ΔT|/T ≤ max_temperature_change · R0 T0/E
+            // (0.8 % per step by default). Without the floor a gas expanding towards
+            // 0 K would drive Δt to zero (docs/numerics.md, time-step rules).
+            let rel = |t1: f64, t0: f64| {
+                let t = t0.min(t1);
+                (t1 - t0).abs() / (scale * t * t.max(t_floor))
+            };
+            // A vanishing phase (volume fraction below VANISHING_FRACTION, before or
+            // after the step) holds a negligible share of the cell's heat capacity: its
+            // temperature may jump without affecting anything, so it does not limit Δt
+            // (otherwise the gas left in a fully compacted corner cell drives Δt to 0).
+            if ms > 0.0 && theta_s.min(out.theta_s) >= VANISHING_FRACTION {
+                let r = rel(out.solid_temperature, ts);
+                if r > w.max_dtemp {
+                    w.max_dtemp = r;
+                    w.dtemp_cell = c;
+                }
             }
-            if mg > 0.0 {
-                w.max_dtemp = w.max_dtemp.max(rel(out.gas_temperature, tg));
+            if mg > 0.0 && theta_g.min(out.theta_g) >= VANISHING_FRACTION {
+                let r = rel(out.gas_temperature, tg);
+                if r > w.max_dtemp {
+                    w.max_dtemp = r;
+                    w.dtemp_cell = c;
+                }
             }
             qs_[c] = out.source_energy;
             burn_px_[c] = out.burnt_mass * usx_[c];
@@ -1007,6 +1057,7 @@ impl Model {
         let ts1_ = &w.ts1[..n];
         let ugx1_ = &w.ugx1[..n];
         let ugy1_ = &w.ugy1[..n];
+        let drag_ = &mut w.drag[..n];
         let uhgx_ = &mut w.uhgx[..n];
         let uhgy_ = &mut w.uhgy[..n];
         let uhsx_ = &mut w.uhsx[..n];
@@ -1021,6 +1072,7 @@ impl Model {
             let bg = mg.max(floor) / dt;
             let ugx = ugx1_[c] + if mg > floor { dt * momx_[c] / mg } else { 0.0 };
             let ugy = ugy1_[c] + if mg > floor { dt * momy_[c] / mg } else { 0.0 };
+            drag_[c] = 0.0;
             if ms <= floor {
                 // No solid: the gas alone; a phantom solid velocity follows the gas.
                 uhgx_[c] = ugx;
@@ -1042,6 +1094,9 @@ impl Model {
             } else {
                 0.0
             };
+            if self.params.drag_heating {
+                drag_[c] = d;
+            }
             if fixed {
                 // A fixed bed: infinite solid inertia.
                 uhsx_[c] = 0.0;
@@ -1502,6 +1557,10 @@ impl Model {
             let uhgx = &w.uhgx[row.clone()];
             let uhgy = &w.uhgy[row.clone()];
             let beta_g = &w.beta_g[row.clone()];
+            let uhsx = &w.uhsx[row.clone()];
+            let uhsy = &w.uhsy[row.clone()];
+            let beta_s = &w.beta_s[row.clone()];
+            let drag = &w.drag[row.clone()];
             let gpx = &w.gpx[row.clone()];
             let gpy = &w.gpy[row.clone()];
             let ugx1 = &w.ugx1[row.clone()];
@@ -1518,6 +1577,7 @@ impl Model {
             let pny_o = &mut w.pny[row.clone()];
             let work_o = &mut w.work[row.clone()];
             let diss_o = &mut w.diss[row.clone()];
+            let dheat_o = &mut w.dheat[row.clone()];
             let ts_new_o = &mut w.ts_new[row.clone()];
             let mg_new_o = &mut w.mg_new[row.clone()];
             let ms_new_o = &mut w.ms_new[row.clone()];
@@ -1557,11 +1617,21 @@ impl Model {
                 } else {
                     0.0
                 };
+                // Work of the drag force at the end-of-step velocities (A16): exactly
+                // the kinetic energy the backward-Euler drag removes.
+                let dheat = if mg > floor && drag[i] > 0.0 {
+                    let sx = ugx - (uhsx[i] - beta_s[i] * gpx[i]);
+                    let sy = ugy - (uhsy[i] - beta_s[i] * gpy[i]);
+                    dt * drag[i] * (sx * sx + sy * sy)
+                } else {
+                    0.0
+                };
                 pnx_o[i] = px;
                 pny_o[i] = py;
                 work_o[i] = work;
                 diss_o[i] = diss;
-                let heat = work + diss;
+                dheat_o[i] = dheat;
+                let heat = work + diss + dheat;
                 let share = share_s[i];
                 let h = mg1[i] * hg1[i] - dt * net_h + heat * (1.0 - share);
                 let ts_new = if share > 0.0 {
@@ -1741,12 +1811,18 @@ impl Model {
         let max_dt = w.max_dtemp;
         let mut work_total = 0.0;
         let mut diss_total = 0.0;
+        let mut dheat_total = 0.0;
         for c in 0..g.n_cells() {
             let p = w.p[c];
             let p0 = self.gas.pressure[c];
             work_total += w.work[c];
             diss_total += w.diss[c];
-            max_dp = max_dp.max(((p - p0) / p0).abs());
+            dheat_total += w.dheat[c];
+            let dp = ((p - p0) / p0).abs();
+            if dp > max_dp {
+                max_dp = dp;
+                w.dp_cell = c;
+            }
             let mg = w.mg_new[c].max(0.0);
             self.gas.mass[c] = mg;
             if mg > floor {
@@ -1767,6 +1843,7 @@ impl Model {
         self.budgets.enthalpy_outflow += dt * w.out_enthalpy;
         self.budgets.pressure_work += work_total;
         self.budgets.kinetic_dissipation += diss_total;
+        self.budgets.drag_heating += dheat_total;
         self.budgets.source_energy += w.qs.iter().sum::<f64>();
         (max_dp, max_dt)
     }
@@ -1774,11 +1851,12 @@ impl Model {
     /// Solid update: nodal velocity increments from the cell solution, burn, G2P.
     /// Returns the largest burnt fraction of a cell.
     fn commit_solid(&mut self, dt: f64) -> (f64, f64, f64) {
-        let w = &self.w;
+        let w = &mut self.w;
         let mut frac = 0.0f64;
         for c in 0..self.grid.n_cells() {
-            if w.mst[c] > 0.0 {
-                frac = frac.max(w.burnt[c] / w.mst[c]);
+            if w.mst[c] > 0.0 && w.burnt[c] / w.mst[c] > frac {
+                frac = w.burnt[c] / w.mst[c];
+                w.burn_cell = c;
             }
             self.view.reaction_rate[c] = w.rate[c];
         }
@@ -1824,11 +1902,16 @@ impl Model {
                 let px = mg * self.gas.velocity_x[c] + dpx;
                 let py = mg * self.gas.velocity_y[c] + dpy;
                 let mg1 = mg + dm;
-                if mg1 > 0.0 {
+                if mg1 > MASS_FLOOR * self.grid.cell_volume() {
                     self.gas.mass[c] = mg1;
                     self.gas.temperature[c] = m.gas_temperature(h / mg1);
                     self.gas.velocity_x[c] = px / mg1;
                     self.gas.velocity_y[c] = py / mg1;
+                } else if mg1 > 0.0 {
+                    // A vanishing gas (below the mass floor) cannot hold the rounding
+                    // difference: it takes the solid's state, as in `commit_gas`.
+                    self.gas.mass[c] = mg1;
+                    self.gas.temperature[c] = self.w.ts_new[c];
                 }
             }
         }

@@ -59,6 +59,10 @@ pub struct Params {
     pub exchange: ExchangeParams,
     /// Include the gas viscous stress `θg ∇·τg` (explicit). Default true.
     pub gas_viscosity: bool,
+    /// Return the work of the drag force, `θsθg Kgs |ug − us|²` per volume, to the
+    /// enthalpy as heat (decision A16; absent from (8), (9) as printed). Without it an
+    /// ideal gas throttled through the bed cools by `Δp/(ρg Cpg)`. Default true.
+    pub drag_heating: bool,
     /// Hold the solid at rest (a fixed bed, for verification): the solid velocity is
     /// zero after every step. Default false.
     pub solid_fixed: bool,
@@ -100,6 +104,7 @@ impl Default for Params {
             reaction: ReactionModel::PoreBurning,
             exchange: ExchangeParams::default(),
             gas_viscosity: true,
+            drag_heating: true,
             solid_fixed: false,
             heat_exchange: true,
             cfl_elastic: 0.4,
@@ -265,6 +270,10 @@ pub struct StepInfo {
     pub dt_next: f64,
     /// What set `dt_next`.
     pub limit: DtLimit,
+    /// The cell (index `i + nx·j`) that set `dt_next`, for the cell-local limits
+    /// (temperature change, pressure change, burnt fraction); `None` otherwise.
+    #[serde(default)]
+    pub limit_cell: Option<usize>,
     /// Outer (Newton) iterations of the pressure equation.
     pub outer_iterations: usize,
     /// Final outer residual `max |V − Σ Mk/ρk| / V`.

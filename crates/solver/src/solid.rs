@@ -294,11 +294,11 @@ impl SolidPhase {
                 self.fvy[n] = self.nvy[n] + duy;
             }
         }
-        // Walls: zero normal velocity of the solid; a moving wall prescribes the
-        // tangential velocity of the phases it drives.
+        // Walls and confining pressure sides (A14): zero normal velocity of the solid;
+        // a moving wall prescribes the tangential velocity of the phases it drives.
         for side in Side::ALL {
             let bc = boundaries.side(side);
-            if !bc.is_wall() {
+            if !boundaries.solid_held(side) {
                 continue;
             }
             let tangential = bc

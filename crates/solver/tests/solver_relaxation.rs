@@ -23,9 +23,12 @@ fn drag_case(dt: f64, steps: usize) -> (Vec<f64>, f64, f64, f64) {
     b.bottom = BoundaryCondition::Wall;
     b.top = BoundaryCondition::Wall;
     // Outer iterations to 1e-14 so that the pressure error does not show at 1e-12.
+    // The 0-D problem is the momentum exchange alone: the drag heat (A16) would warm
+    // the gas and move the pressure (it is checked in solver_drag_heating.rs).
     let params = Params {
         reaction: ReactionModel::Inert,
         outer_tolerance: 1e-14,
+        drag_heating: false,
         ..Params::default()
     };
     let mut model = mixture_model(grid, b, m, params, theta_s, p, t, [0.0; 2], [u0, 0.0], 2);

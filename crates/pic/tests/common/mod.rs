@@ -1,7 +1,7 @@
 //! Shared helpers of the ignis-pic integration tests.
 #![allow(dead_code)]
 
-use ignis_grid::{Boundaries, BoundaryCondition, Grid};
+use ignis_grid::{Boundaries, BoundaryCondition, Grid, SolidAtPressureSides};
 use ignis_pic::Particles;
 
 /// SplitMix64: a tiny deterministic generator for random layouts.
@@ -55,11 +55,13 @@ pub fn walls() -> Boundaries {
     Boundaries::all(BoundaryCondition::Wall)
 }
 
+/// Pressure on all sides, with the solid free to leave (A14 `free`).
 pub fn open() -> Boundaries {
     Boundaries::all(BoundaryCondition::Pressure {
         pressure: 1e5,
         temperature: 300.0,
     })
+    .with_solid_at_pressure_sides(SolidAtPressureSides::Free)
 }
 
 /// `|a − b| ≤ tol · scale`, with a message.
