@@ -77,6 +77,21 @@ fn grid_label(case: &Path, overrides: &[String]) -> String {
     }
 }
 
+/// The FAILED runs of a study, e.g. `2 (1650, 1250 K)`, or `0`.
+fn failed_label(rep: &StudyReport) -> String {
+    let temps: Vec<String> = rep
+        .runs
+        .iter()
+        .filter(|r| r.verdict == crate::bisect::Verdict::Failed)
+        .map(|r| format!("{:.0}", r.temperature_k))
+        .collect();
+    if temps.is_empty() {
+        "0".into()
+    } else {
+        format!("{} ({} K)", temps.len(), temps.join(", "))
+    }
+}
+
 /// `cargo xtask paper`.
 pub fn paper(settings: &StudySettings, pictures: bool) -> Result<()> {
     let started = Instant::now();
@@ -118,8 +133,8 @@ pub fn paper(settings: &StudySettings, pictures: bool) -> Result<()> {
             format!(", overrides {:?}", settings.overrides)
         }
     );
-    let _ = writeln!(s, "| case | our Tc (K) | paper Tc (K) | difference (K) | bracket (K) | grid | runs | wall (s) |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "| case | our Tc (K) | paper Tc (K) | difference (K) | bracket (K) | grid | runs | failed runs | wall (s) |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
     for (file, paper_tc, rep) in &reports {
         let (p, d) = match paper_tc {
             Some(p) => (format!("{p:.0}"), format!("{:+.1}", rep.tc_k - p)),
@@ -127,12 +142,13 @@ pub fn paper(settings: &StudySettings, pictures: bool) -> Result<()> {
         };
         let _ = writeln!(
             s,
-            "| `{file}` | {:.1} | {p} | {d} | [{:.1}, {:.1}] | {} | {} | {:.1} |",
+            "| `{file}` | {:.1} | {p} | {d} | [{:.1}, {:.1}] | {} | {} | {} | {:.1} |",
             rep.tc_k,
             rep.no_go_k,
             rep.go_k,
             grid_label(&cases.join(file), &settings.overrides),
             rep.runs.len(),
+            failed_label(rep),
             rep.wall_time_s
         );
     }

@@ -238,7 +238,9 @@ fn coarse_hot_spot_far_above_tc_is_go_and_stops_early() {
     let t_ig = s.ignition_time_s.expect("GO has an ignition time");
     assert_eq!(t_ig.to_bits(), s.t_end_s.to_bits());
     assert!(t_ig > 0.0 && t_ig < 0.01, "{t_ig}");
-    assert!(s.solid_mass_final_kg_per_m < 0.5 * s.solid_mass_initial_kg_per_m);
+    // GO means the A11 threshold was crossed (closed box: nothing leaves).
+    let threshold = case.case.verdict.solid_fraction;
+    assert!(s.solid_mass_final_kg_per_m < threshold * s.solid_mass_initial_kg_per_m);
     assert!(s.mass_balance_error <= 1e-10, "{}", s.mass_balance_error);
     assert!(s.max_gas_temperature_k > 1000.0);
     // The file holds this summary (compared as text: serde_json's parser is not
