@@ -25,13 +25,12 @@ pub fn xtask_dir() -> PathBuf {
     repo_root().join("target").join("xtask")
 }
 
-/// The identity of the running code for the cache: the SHA-256 of this executable, so
-/// that a rebuilt ignis never reuses results of older code.
+/// The identity of the model code for the cache (see `xtask/build.rs`), so that a
+/// changed model never reuses results of older code.
 pub fn code_identity() -> String {
-    std::env::current_exe()
-        .ok()
-        .and_then(|p| file_sha256(&p).ok())
-        .unwrap_or_else(|| format!("unknown-exe-{}", env!("CARGO_PKG_VERSION")))
+    // A hash of the model code's sources, computed by build.rs: cached runs stay valid
+    // across changes to xtask itself and are invalidated by any change to the model.
+    env!("IGNIS_MODEL_ID").to_string()
 }
 
 /// Settings of one study besides the case.

@@ -285,7 +285,7 @@ fn run_pictures(case: &Path, temperature: f64, times: &[f64], tag: &str) -> Resu
         case.display(),
         dir.display()
     );
-    execute(
+    match execute(
         &loaded,
         &RunOptions {
             out_dir: Some(dir.clone()),
@@ -293,8 +293,15 @@ fn run_pictures(case: &Path, temperature: f64, times: &[f64], tag: &str) -> Resu
             force: true,
             ..Default::default()
         },
-    )
-    .map_err(|e| anyhow::anyhow!("{}: {e}", case.display()))?;
+    ) {
+        Ok(_) => {}
+        // The violent phase after ignition may end in a numerical failure; the pictures
+        // drawn before it are kept (the later ones are reported missing).
+        Err(e @ ignis::run::RunError::Numerical { .. }) => {
+            eprintln!("warning: {}: {e}; pictures up to the failure kept", case.display());
+        }
+        Err(e) => bail!("{}: {e}", case.display()),
+    }
     Ok(dir)
 }
 
