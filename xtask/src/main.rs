@@ -78,6 +78,10 @@ enum Command {
         /// Where to write the JSON report (default: under target/xtask/reports/).
         #[arg(long)]
         report: Option<PathBuf>,
+        /// After the study, run the case at the lowest GO temperature with full output
+        /// (fields, history, pictures) into this directory (replaced if it exists).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
     },
     /// Critical temperatures of the six paper cases; writes docs/validation.md.
     Paper {
@@ -91,6 +95,10 @@ enum Command {
     Convergence {
         /// The case file (RON).
         case: PathBuf,
+        /// Refinement factors of the case's grid (cells per direction), comma-separated;
+        /// the order and the Richardson estimate need three.
+        #[arg(long, value_delimiter = ',', default_value = "1,2,4")]
+        factors: Vec<usize>,
         #[command(flatten)]
         study: StudyArgs,
     },
@@ -161,6 +169,7 @@ fn run(cli: Cli) -> Result<()> {
             hi,
             study: args,
             report,
+            out,
         } => {
             let settings = args.settings(lo, hi, true);
             let pool = study::pool(settings.search.jobs)?;
@@ -169,6 +178,10 @@ fn run(cli: Cli) -> Result<()> {
                 report.unwrap_or_else(|| study::default_report_path(&case, &settings.overrides));
             study::write_report(&path, &rep)?;
             println!("report: {}", path.display());
+            if let Some(dir) = out {
+                study::run_with_output(&case, &settings.overrides, rep.go_k, &dir)?;
+            }
+            // The documented last line of the command.
             println!("{}", rep.closing_line());
             Ok(())
         }
@@ -176,9 +189,11 @@ fn run(cli: Cli) -> Result<()> {
             study: args,
             no_pictures,
         } => tasks::paper(&args.settings(None, None, true), !no_pictures),
-        Command::Convergence { case, study: args } => {
-            tasks::convergence(&case, &args.settings(None, None, true))
-        }
+        Command::Convergence {
+            case,
+            factors,
+            study: args,
+        } => tasks::convergence(&case, &factors, &args.settings(None, None, true)),
         Command::Sensitivity {
             case,
             params,

@@ -205,6 +205,40 @@ pub fn critical_temperature(
     ))
 }
 
+/// Runs `case` (with `overrides`) at hot-spot temperature `t` with full output into
+/// `dir` (replacing it): what a user looks at after a study — the GO run at the upper end
+/// of the bracket, with its pictures.
+pub fn run_with_output(case: &Path, overrides: &[String], t: f64, dir: &Path) -> Result<()> {
+    let mut sets = overrides.to_vec();
+    sets.push(format!("hot_spots.temperature={t:?}"));
+    let loaded = load_case(case, &sets).map_err(|e| anyhow::anyhow!("{e}"))?;
+    println!(
+        "output: {} at {t:.3} K (the lowest GO) -> {}",
+        case.display(),
+        dir.display()
+    );
+    let outcome = execute(
+        &loaded,
+        &RunOptions {
+            out_dir: Some(dir.to_path_buf()),
+            quiet: true,
+            force: true,
+            ..Default::default()
+        },
+    )
+    .map_err(|e| anyhow::anyhow!("{}: {e}", case.display()))?;
+    let verdict = match outcome.summary.verdict {
+        RunVerdict::Go => "GO",
+        RunVerdict::NoGo => "NO_GO",
+    };
+    println!(
+        "output: {verdict} at {:.3} ms; fields, history and pictures in {}",
+        outcome.summary.t_end_s * 1e3,
+        dir.display()
+    );
+    Ok(())
+}
+
 /// Writes `report` as pretty JSON to `path` (creating its folder).
 pub fn write_report(path: &Path, report: &StudyReport) -> Result<()> {
     if let Some(dir) = path.parent() {

@@ -298,7 +298,10 @@ fn run_pictures(case: &Path, temperature: f64, times: &[f64], tag: &str) -> Resu
         // The violent phase after ignition may end in a numerical failure; the pictures
         // drawn before it are kept (the later ones are reported missing).
         Err(e @ ignis::run::RunError::Numerical { .. }) => {
-            eprintln!("warning: {}: {e}; pictures up to the failure kept", case.display());
+            eprintln!(
+                "warning: {}: {e}; pictures up to the failure kept",
+                case.display()
+            );
         }
         Err(e) => bail!("{}: {e}", case.display()),
     }
@@ -329,12 +332,15 @@ fn copy_picture(dir: &Path, name: &str, t: f64, img: &Path, tag: &str) -> Result
 /// while with 42 and 84 cells exactly 2 × 2 and 4 × 4 cells cover the same square. We
 /// keep the heated area exact and the refinement ratio exactly 2, which Richardson
 /// extrapolation needs.
-pub fn convergence(case: &Path, settings: &StudySettings) -> Result<()> {
+pub fn convergence(case: &Path, factors: &[usize], settings: &StudySettings) -> Result<()> {
+    if factors.is_empty() || factors.contains(&0) {
+        bail!("--factors must be positive integers, e.g. 1,2,4");
+    }
     let base = load_case(case, &settings.overrides).map_err(|e| anyhow::anyhow!("{e}"))?;
     let g = base.case.grid;
     let pool = study::pool(settings.search.jobs)?;
     let mut rows = Vec::new();
-    for factor in [1usize, 2, 4] {
+    for &factor in factors {
         let mut s = settings.clone();
         s.overrides.push(format!("grid.nx={}", g.nx * factor));
         s.overrides.push(format!("grid.ny={}", g.ny * factor));
@@ -391,18 +397,29 @@ pub fn convergence(case: &Path, settings: &StudySettings) -> Result<()> {
             rep.wall_time_s
         );
     }
-    let (d1, d2) = (t[0] - t[1], t[1] - t[2]);
     let _ = writeln!(s);
-    if d1 * d2 > 0.0 && d2.abs() > 2.0 * settings.search.tol {
-        let order = (d1 / d2).abs().log2();
-        let rich = t[2] + (t[2] - t[1]) / (2f64.powf(order) - 1.0);
-        let _ = writeln!(s, "Differences {d1:+.2} K and {d2:+.2} K: observed order p = log2(|d1/d2|) = {order:.2}; Richardson estimate Tc(h→0) = {rich:.1} K.");
+    if t.len() < 3 {
+        if t.len() == 2 {
+            let _ = writeln!(
+                s,
+                "Difference {:+.2} K between the two grids; a third grid is needed for an \
+                 observed order and a Richardson estimate (not run).",
+                t[0] - t[1]
+            );
+        }
     } else {
-        let _ = writeln!(
-            s,
-            "Differences {d1:+.2} K and {d2:+.2} K: not monotone or within the bisection tolerance (±{} K), so no order or Richardson estimate can be given honestly.",
-            settings.search.tol
-        );
+        let (d1, d2) = (t[0] - t[1], t[1] - t[2]);
+        if d1 * d2 > 0.0 && d2.abs() > 2.0 * settings.search.tol {
+            let order = (d1 / d2).abs().log2();
+            let rich = t[2] + (t[2] - t[1]) / (2f64.powf(order) - 1.0);
+            let _ = writeln!(s, "Differences {d1:+.2} K and {d2:+.2} K: observed order p = log2(|d1/d2|) = {order:.2}; Richardson estimate Tc(h→0) = {rich:.1} K.");
+        } else {
+            let _ = writeln!(
+                s,
+                "Differences {d1:+.2} K and {d2:+.2} K: not monotone or within the bisection tolerance (±{} K), so no order or Richardson estimate can be given honestly.",
+                settings.search.tol
+            );
+        }
     }
     update_section(
         &validation_md(),
