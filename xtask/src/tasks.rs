@@ -98,10 +98,19 @@ pub fn paper(settings: &StudySettings, pictures: bool) -> Result<()> {
     let pool = study::pool(settings.search.jobs)?;
     let cases = study::repo_root().join("cases");
     let mut reports: Vec<(String, Option<f64>, StudyReport)> = Vec::new();
+    // Cases whose study ended without a Tc: reported in the table, not fatal.
+    let mut failed_cases: Vec<(String, String)> = Vec::new();
     for (file, paper_tc) in PAPER_CASES {
         let path = cases.join(file);
         println!("== {file}");
-        let rep = study::critical_temperature(&path, settings, &pool)?;
+        let rep = match study::critical_temperature(&path, settings, &pool) {
+            Ok(rep) => rep,
+            Err(e) => {
+                eprintln!("!!! {file}: no Tc: {e:#}");
+                failed_cases.push((file.to_string(), format!("{e:#}")));
+                continue;
+            }
+        };
         println!("{}", rep.closing_line());
         study::write_report(
             &study::xtask_dir()
@@ -111,13 +120,7 @@ pub fn paper(settings: &StudySettings, pictures: bool) -> Result<()> {
         )?;
         reports.push((file.to_string(), paper_tc, rep));
     }
-    let tc = |name: &str| {
-        reports
-            .iter()
-            .find(|r| r.0 == name)
-            .map(|r| r.2.tc_k)
-            .expect("case ran")
-    };
+    let tc = |name: &str| reports.iter().find(|r| r.0 == name).map(|r| r.2.tc_k);
     let mut s = String::new();
     let _ = writeln!(s, "## The paper's cases (`cargo xtask paper`)\n");
     let _ = writeln!(
@@ -151,6 +154,14 @@ pub fn paper(settings: &StudySettings, pictures: bool) -> Result<()> {
             failed_label(rep),
             rep.wall_time_s
         );
+    }
+    for (file, why) in &failed_cases {
+        let _ = writeln!(
+            s,
+            "| `{file}` | **no Tc** | | | | {} | | | |",
+            grid_label(&cases.join(file), &settings.overrides)
+        );
+        let _ = writeln!(s, "\n`{file}`: {why}\n");
     }
     let anomalies: usize = reports.iter().map(|r| r.2.anomalies.len()).sum();
     if anomalies > 0 {
@@ -189,11 +200,21 @@ pub fn paper(settings: &StudySettings, pictures: bool) -> Result<()> {
         ),
     ];
     for (what, expected, a, b, la, lb) in checks {
-        let _ = writeln!(
-            s,
-            "| {what} | {expected} | {la}: {a:.1} K, {lb}: {b:.1} K | {} |",
-            if a < b { "yes" } else { "**no**" }
-        );
+        match (a, b) {
+            (Some(a), Some(b)) => {
+                let _ = writeln!(
+                    s,
+                    "| {what} | {expected} | {la}: {a:.1} K, {lb}: {b:.1} K | {} |",
+                    if a < b { "yes" } else { "**no**" }
+                );
+            }
+            _ => {
+                let _ = writeln!(
+                    s,
+                    "| {what} | {expected} | a study ended without Tc | **not determined** |"
+                );
+            }
+        }
     }
     if pictures {
         s.push_str(&paper_pictures(
@@ -215,18 +236,16 @@ pub fn paper(settings: &StudySettings, pictures: bool) -> Result<()> {
 
 /// Runs GO cases with pictures at the paper's figure times and copies them to docs/img.
 fn paper_pictures(tcs: &[(String, f64)]) -> Result<String> {
-    let tc = |n: &str| {
-        tcs.iter()
-            .find(|t| t.0 == n)
-            .map(|t| t.1)
-            .expect("case ran")
-    };
+    let tc = |n: &str| tcs.iter().find(|t| t.0 == n).map(|t| t.1);
     let cases = study::repo_root().join("cases");
     let img = docs().join("img");
     fs::create_dir_all(&img)?;
     let mut s = String::from("\n### Pictures of GO cases\n\n");
     // Fig. 1: gas volume fraction sequence of the central hot spot just above Tc.
-    let t1 = (tc("hotspot-2pct.ron") + 5.0).round();
+    let Some(tc1) = tc("hotspot-2pct.ron") else {
+        return Ok(s + "(no Tc for `hotspot-2pct`: no pictures)\n");
+    };
+    let t1 = (tc1 + 5.0).round();
     let fig1_times = [1e-4, 2e-3, 4e-3, 6e-3, 8e-3, 1e-2];
     let dir = run_pictures(
         &cases.join("hotspot-2pct.ron"),
@@ -245,7 +264,16 @@ fn paper_pictures(tcs: &[(String, f64)]) -> Result<String> {
     }
     s.push('\n');
     // Fig. 3: gas temperature of one vs two hot spots at 5 ms, same hot-spot temperature.
-    let t3 = (tc("plate-1spot-sliding.ron").max(tc("plate-2spot-sliding.ron")) + 5.0).round();
+    let (Some(a), Some(b), Some(tc4)) = (
+        tc("plate-1spot-sliding.ron"),
+        tc("plate-2spot-sliding.ron"),
+        tc("plate-2spot-still.ron"),
+    ) else {
+        return Ok(
+            s + "\n(a sliding-plate study ended without Tc: no Fig. 3 and Fig. 4 analogues)\n"
+        );
+    };
+    let t3 = (a.max(b) + 5.0).round();
     let _ = writeln!(s, "\nFig. 3 analogue — sliding plate, one vs two hot spots at {t3} K, gas temperature at 5 ms:\n");
     for case in ["plate-1spot-sliding.ron", "plate-2spot-sliding.ron"] {
         let tag = case.trim_end_matches(".ron");
@@ -257,7 +285,7 @@ fn paper_pictures(tcs: &[(String, f64)]) -> Result<String> {
     }
     s.push('\n');
     // Fig. 4: particles by mass with velocity arrows, two hot spots without sliding.
-    let t4 = (tc("plate-2spot-still.ron") + 5.0).round();
+    let t4 = (tc4 + 5.0).round();
     let dir = run_pictures(
         &cases.join("plate-2spot-still.ron"),
         t4,
@@ -496,12 +524,22 @@ pub fn sensitivity(
         runs: usize,
     }
     let mut rows = Vec::new();
+    // Studies that ended without a Tc (e.g. every run above the highest NO GO failed):
+    // listed below the table, not dropped silently.
+    let mut no_tc: Vec<(String, String)> = Vec::new();
     for p in &params {
         if p.contains('=') {
             let mut s = settings.clone();
             s.overrides.push(p.clone());
             println!("== {p}");
-            let rep = study::critical_temperature(case, &s, &pool)?;
+            let rep = match study::critical_temperature(case, &s, &pool) {
+                Ok(rep) => rep,
+                Err(e) => {
+                    eprintln!("!!! {p}: no Tc: {e:#}");
+                    no_tc.push((p.clone(), format!("{e:#}")));
+                    continue;
+                }
+            };
             println!("{}", rep.closing_line());
             rows.push(Row {
                 param: p.clone(),
@@ -526,9 +564,19 @@ pub fn sensitivity(
             let pv = v * (1.0 + sign * rel);
             s.overrides.push(format!("{p}={pv:?}"));
             println!("== {p} = {pv:e}");
-            let rep = study::critical_temperature(case, &s, &pool)?;
-            println!("{}", rep.closing_line());
-            res.push(rep);
+            match study::critical_temperature(case, &s, &pool) {
+                Ok(rep) => {
+                    println!("{}", rep.closing_line());
+                    res.push(rep);
+                }
+                Err(e) => {
+                    eprintln!("!!! {p} = {pv:e}: no Tc: {e:#}");
+                    no_tc.push((format!("{p}={pv:e}"), format!("{e:#}")));
+                }
+            }
+        }
+        if res.len() < 2 {
+            continue;
         }
         let (lo, hi) = (res[0].tc_k, res[1].tc_k);
         let dtc = (hi - lo) / (2.0 * rel * v);
@@ -592,6 +640,9 @@ pub fn sensitivity(
                 r.runs
             );
         }
+    }
+    for (p, why) in &no_tc {
+        let _ = writeln!(s, "\n**No Tc for `{p}`:** {why}");
     }
     let _ = writeln!(s, "\n![tornado]({png})");
     update_section(
