@@ -522,7 +522,28 @@ pub fn sensitivity(
         dtc: f64,
         elasticity: f64,
         runs: usize,
+        /// Set when a study's bracket was left wide by FAILED runs inside it.
+        note: String,
     }
+    let note = |rep: &StudyReport| {
+        let inside = rep
+            .runs
+            .iter()
+            .filter(|r| {
+                r.verdict == crate::bisect::Verdict::Failed
+                    && r.temperature_k > rep.no_go_k
+                    && r.temperature_k < rep.go_k
+            })
+            .count();
+        if inside > 0 {
+            format!(
+                " — **not resolved**: bracket [{:.1}, {:.1}] K left wide by {inside} FAILED run(s)",
+                rep.no_go_k, rep.go_k
+            )
+        } else {
+            String::new()
+        }
+    };
     let mut rows = Vec::new();
     // Studies that ended without a Tc (e.g. every run above the highest NO GO failed):
     // listed below the table, not dropped silently.
@@ -549,6 +570,7 @@ pub fn sensitivity(
                 dtc: f64::NAN,
                 elasticity: f64::NAN,
                 runs: rep.runs.len(),
+                note: note(&rep),
             });
             continue;
         }
@@ -588,6 +610,7 @@ pub fn sensitivity(
             dtc,
             elasticity: dtc * v / tc0.tc_k,
             runs: res[0].runs.len() + res[1].runs.len(),
+            note: note(&res[0]) + &note(&res[1]),
         });
     }
     rows.sort_by(|a, b| (b.hi - b.lo).abs().total_cmp(&(a.hi - a.lo).abs()));
@@ -625,16 +648,17 @@ pub fn sensitivity(
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
     for (k, r) in rows.iter().enumerate() {
         if r.value.is_nan() {
-            let _ = writeln!(s, "| {} | `{}` (alternative) | base | {:.1} (base) | {:.1} (alternative) | — | — | {} |", k + 1, r.param, r.lo, r.hi, r.runs);
+            let _ = writeln!(s, "| {} | `{}` (alternative) | base | {:.1} (base) | {:.1} (alternative){} | — | — | {} |", k + 1, r.param, r.lo, r.hi, r.note, r.runs);
         } else {
             let _ = writeln!(
                 s,
-                "| {} | `{}` | {:e} | {:.1} | {:.1} | {:.3e} | {:+.3} | {} |",
+                "| {} | `{}` | {:e} | {:.1} | {:.1}{} | {:.3e} | {:+.3} | {} |",
                 k + 1,
                 r.param,
                 r.value,
                 r.lo,
                 r.hi,
+                r.note,
                 r.dtc,
                 r.elasticity,
                 r.runs
