@@ -4,7 +4,7 @@
 mod common;
 
 use common::*;
-use ignis_grid::{Boundaries, BoundaryCondition, Grid};
+use ignis_grid::{Boundaries, BoundaryCondition, Grid, SolidAtPressureSides};
 use ignis_solver::{Checkpoint, Model, Params, StepError};
 
 /// A small hot-spot box: pressure sides, θg = 5 %, a heated centre cell.
@@ -132,14 +132,16 @@ fn heat_source_energy_enters_the_budget() {
 
 #[test]
 fn budgets_close_with_solid_leaving_through_a_pressure_side() {
-    // Mixture streaming at 20 m/s (no slip) out through the right side: particles leave
-    // and take their mass and enthalpy with them (solid_outflow, enthalpy_outflow).
+    // Mixture streaming at 20 m/s (no slip) out through the right side, the solid free to
+    // leave (A14 `free`): particles leave and take their mass and enthalpy with them
+    // (solid_outflow, enthalpy_outflow).
     let m = material();
     let grid = Grid::new(8, 1, 8e-3, 1e-3, [0.0, 0.0]).unwrap();
     let (p, t) = (1e6, 300.0);
     let mut b = pressure_box(p, t);
     b.bottom = BoundaryCondition::Wall;
     b.top = BoundaryCondition::Wall;
+    b.solid_at_pressure_sides = SolidAtPressureSides::Free;
     let params = Params {
         reaction: ignis_solver::ReactionModel::Inert,
         ..Params::default()
