@@ -9,34 +9,47 @@ mod common;
 
 use common::*;
 use ignis_grid::{BoundaryCondition, Grid};
-use ignis_solver::{Params, ReactionModel};
+use ignis_solver::{Model, Params, ReactionModel};
 
-#[test]
-fn fixed_bed_flux_matches_drag_law() {
+// 290 K: cold regime of (17), Kgs = 8.6276e8 kg m⁻³ s⁻¹ independent of the slip.
+const T: f64 = 290.0;
+const THETA_S: f64 = 0.5;
+const P_L: f64 = 1.1e6;
+const P_R: f64 = 1.0e6;
+const N: usize = 40;
+const L: f64 = 0.01;
+
+/// The fixed bed between the two pressure sides (walls top and bottom) with `params`
+/// (solid fixed, inert), its Kgs and the exact Darcy mass flux G.
+fn bed(params: Params) -> (Model, f64, f64) {
     let m = material();
-    // 290 K: cold regime of (17), Kgs = 8.6276e8 kg m⁻³ s⁻¹ independent of the slip.
-    let (t, theta_s, p_l, p_r) = (290.0, 0.5, 1.1e6, 1.0e6);
-    let (n, l) = (40, 0.01);
-    let grid = Grid::new(n, 1, l, l / n as f64, [0.0, 0.0]).unwrap();
-    let mut b = pressure_box(p_r, t);
+    let grid = Grid::new(N, 1, L, L / N as f64, [0.0, 0.0]).unwrap();
+    let mut b = pressure_box(P_R, T);
     b.left = BoundaryCondition::Pressure {
-        pressure: p_l,
-        temperature: t,
+        pressure: P_L,
+        temperature: T,
     };
     b.bottom = BoundaryCondition::Wall;
     b.top = BoundaryCondition::Wall;
     let params = Params {
         solid_fixed: true,
         reaction: ReactionModel::Inert,
-        ..Params::default()
+        ..params
     };
-    let mut model = mixture_model(grid, b, m, params, theta_s, p_r, t, [0.0; 2], [0.0; 2], 2);
-    let kgs = m.drag_coefficient(t, 1.0 - theta_s, 1.0, 0.0);
+    let model = mixture_model(grid, b, m, params, THETA_S, P_R, T, [0.0; 2], [0.0; 2], 2);
+    let kgs = m.drag_coefficient(T, 1.0 - THETA_S, 1.0, 0.0);
     let g_exact =
-        (1.0 - theta_s) * m.eos_bg * (p_l * p_l - p_r * p_r) / (2.0 * t * theta_s * kgs * l);
+        (1.0 - THETA_S) * m.eos_bg * (P_L * P_L - P_R * P_R) / (2.0 * T * THETA_S * kgs * L);
+    (model, kgs, g_exact)
+}
+
+#[test]
+fn fixed_bed_flux_matches_drag_law() {
+    let (mut model, kgs, g_exact) = bed(Params::default());
+    let grid = *model.grid();
     // Run with the model's own Δt control to 10 pressure-diffusion times
     // L² θs Kgs / p (≈ 0.04 s).
-    let t_end = 10.0 * l * l * theta_s * kgs / p_r;
+    let t_end = 10.0 * L * L * THETA_S * kgs / P_R;
     let mut dt: f64 = 1e-6;
     let mut steps = 0;
     while model.time() < t_end {
@@ -46,7 +59,7 @@ fn fixed_bed_flux_matches_drag_law() {
     let (fx, _) = model.gas_mass_flux();
     let area = grid.dy();
     let mut worst = 0.0f64;
-    for i in 0..=n {
+    for i in 0..=N {
         let g = fx[grid.xface(i, 0)] / area;
         worst = worst.max((g - g_exact).abs() / g_exact);
     }
@@ -67,37 +80,22 @@ fn fixed_bed_flux_matches_drag_law() {
 /// run lasts three flow-through times, which flushes the heat of the initial
 /// compression. Returns the largest |Tg − T_in| over the cells.
 fn throttled_bed_temperature_error(drag_heating: bool) -> f64 {
-    let m = material();
-    let (t, theta_s, p_l, p_r) = (290.0, 0.5, 1.1e6, 1.0e6);
-    let (n, l) = (40, 0.01);
-    let grid = Grid::new(n, 1, l, l / n as f64, [0.0, 0.0]).unwrap();
-    let mut b = pressure_box(p_r, t);
-    b.left = BoundaryCondition::Pressure {
-        pressure: p_l,
-        temperature: t,
-    };
-    b.bottom = BoundaryCondition::Wall;
-    b.top = BoundaryCondition::Wall;
-    let params = Params {
-        solid_fixed: true,
-        reaction: ReactionModel::Inert,
+    let (mut model, _, flux) = bed(Params {
         heat_exchange: false,
         drag_heating,
         ..Params::default()
-    };
-    let mut model = mixture_model(grid, b, m, params, theta_s, p_r, t, [0.0; 2], [0.0; 2], 2);
-    let kgs = m.drag_coefficient(t, 1.0 - theta_s, 1.0, 0.0);
-    let flux = (1.0 - theta_s) * m.eos_bg * (p_l * p_l - p_r * p_r) / (2.0 * t * theta_s * kgs * l);
-    let flow_through = (1.0 - theta_s) * m.gas_density(p_r, t) * l / flux;
+    });
+    let flow_through = (1.0 - THETA_S) * material().gas_density(P_R, T) * L / flux;
     let t_end = 3.0 * flow_through;
     let mut dt: f64 = 1e-6;
     while model.time() < t_end {
         dt = model.step(dt.min(t_end - model.time())).unwrap().dt_next;
     }
-    let mut worst = 0.0f64;
-    for c in 0..grid.n_cells() {
-        worst = worst.max((model.gas().temperature[c] - t).abs());
-    }
+    let worst = model
+        .gas()
+        .temperature
+        .iter()
+        .fold(0.0f64, |w, &tg| w.max((tg - T).abs()));
     eprintln!(
         "throttling (drag heat {drag_heating}): {} steps to {t_end:.3} s",
         model.steps()
