@@ -142,6 +142,7 @@ fn bench_pressure(c: &mut Criterion) {
         for (name, method) in [
             ("direct", LinearSolver::Direct),
             ("cg", LinearSolver::ConjugateGradient),
+            ("faer_cg", LinearSolver::FaerConjugateGradient),
         ] {
             g.bench_with_input(BenchmarkId::new(name, format!("{n}x{n}")), &n, |b, _| {
                 b.iter(|| {

@@ -3,7 +3,9 @@
 //! sparse Cholesky factorization (faer, symbolic analysis once per grid, numeric
 //! refactorization per call, all work space allocated up front) or by a
 //! Jacobi-preconditioned conjugate gradient on the matrix-free stencil (the algorithm of
-//! faer's `matrix_free::conjugate_gradient` for one right-hand side, written out scalar).
+//! faer's `matrix_free::conjugate_gradient` for one right-hand side, written out scalar),
+//! or by faer's own `matrix_free::conjugate_gradient` with the same operator and
+//! preconditioner ([`LinearSolver::FaerConjugateGradient`]).
 //!
 //! `d_c > 0` (the phase compressibilities plus the Dirichlet terms of pressure
 //! boundaries) and `a_f ≥ 0` make `A` a diagonally dominant M-matrix with positive
@@ -12,9 +14,12 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::matrix_free::conjugate_gradient::{self, CgError, CgParams};
+use faer::matrix_free::{InitialGuessStatus, LinOp, Precond};
+use faer::reborrow::ReborrowMut;
 use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymbolicCholesky};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{Conj, MatMut, Par, Side};
+use faer::{Conj, MatMut, MatRef, Par, Side};
 use serde::{Deserialize, Serialize};
 
 /// How the pressure-correction system is solved.
@@ -35,6 +40,11 @@ pub enum LinearSolver {
     /// Jacobi-preconditioned conjugate gradient (scalar, the algorithm of faer's
     /// `matrix_free::conjugate_gradient`).
     ConjugateGradient,
+    /// faer's `matrix_free::conjugate_gradient` itself, with the same matrix-free
+    /// stencil, Jacobi preconditioner and stopping test (`‖r‖₂ < tol ‖b‖₂`): the
+    /// reference implementation of the scalar CG above (same iterates up to round-off;
+    /// slower on small grids because of its block formulation, see docs/performance.md).
+    FaerConjugateGradient,
 }
 
 /// Largest grid for which [`LinearSolver::Auto`] may choose the direct solver.
@@ -90,6 +100,7 @@ pub struct PressureSystem {
     symbolic: SymbolicCholesky<usize>,
     l_values: Vec<f64>,
     direct_stack: MemBuffer,
+    faer_cg_stack: MemBuffer,
     x: Vec<f64>,
     cg_r: Vec<f64>,
     cg_p: Vec<f64>,
@@ -145,6 +156,77 @@ impl Stencil<'_> {
     }
 }
 
+impl LinOp<f64> for Stencil<'_> {
+    fn apply_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
+        StackReq::EMPTY
+    }
+    fn nrows(&self) -> usize {
+        self.nx * self.ny
+    }
+    fn ncols(&self) -> usize {
+        self.nx * self.ny
+    }
+    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, _s: &mut MemStack) {
+        for k in 0..rhs.ncols() {
+            let x = rhs.col(k).try_as_col_major().expect("contiguous column");
+            let o = out
+                .rb_mut()
+                .col_mut(k)
+                .try_as_col_major_mut()
+                .expect("contiguous column");
+            self.apply_slice(x.as_slice(), o.as_slice_mut());
+        }
+    }
+    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, s: &mut MemStack) {
+        // Real symmetric: the conjugate is the operator itself.
+        self.apply(out, rhs, par, s);
+    }
+}
+
+/// Jacobi preconditioner `M⁻¹ = diag(A)⁻¹` for faer's CG.
+#[derive(Debug, Clone, Copy)]
+struct Jacobi<'a> {
+    full_diag: &'a [f64],
+}
+
+impl LinOp<f64> for Jacobi<'_> {
+    fn apply_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
+        StackReq::EMPTY
+    }
+    fn nrows(&self) -> usize {
+        self.full_diag.len()
+    }
+    fn ncols(&self) -> usize {
+        self.full_diag.len()
+    }
+    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, _s: &mut MemStack) {
+        for k in 0..rhs.ncols() {
+            for (i, d) in self.full_diag.iter().enumerate() {
+                out[(i, k)] = rhs[(i, k)] / d;
+            }
+        }
+    }
+    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, s: &mut MemStack) {
+        self.apply(out, rhs, par, s);
+    }
+}
+
+impl Precond<f64> for Jacobi<'_> {
+    fn apply_in_place_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
+        StackReq::EMPTY
+    }
+    fn apply_in_place(&self, mut rhs: MatMut<'_, f64>, _par: Par, _s: &mut MemStack) {
+        for k in 0..rhs.ncols() {
+            for (i, d) in self.full_diag.iter().enumerate() {
+                rhs[(i, k)] /= d;
+            }
+        }
+    }
+    fn conj_apply_in_place(&self, rhs: MatMut<'_, f64>, par: Par, s: &mut MemStack) {
+        self.apply_in_place(rhs, par, s);
+    }
+}
+
 impl std::fmt::Debug for PressureSystem {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("PressureSystem")
@@ -188,6 +270,18 @@ impl PressureSystem {
             symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
             symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
         ]);
+        let faer_cg_req = {
+            let zero = vec![0.0; n];
+            let op = Stencil {
+                nx,
+                ny,
+                full_diag: &zero,
+                ax: &[],
+                ay: &[],
+            };
+            let pre = Jacobi { full_diag: &zero };
+            conjugate_gradient::conjugate_gradient_scratch(pre, op, 1, Par::Seq)
+        };
         Self {
             nx,
             ny,
@@ -200,6 +294,7 @@ impl PressureSystem {
             symbolic,
             l_values,
             direct_stack: MemBuffer::new(direct_req),
+            faer_cg_stack: MemBuffer::new(faer_cg_req),
             x: vec![0.0; n],
             cg_r: vec![0.0; n],
             cg_p: vec![0.0; n],
@@ -262,7 +357,7 @@ impl PressureSystem {
         let dominance = self.assemble_full_diag();
         let direct = match method {
             LinearSolver::Direct => true,
-            LinearSolver::ConjugateGradient => false,
+            LinearSolver::ConjugateGradient | LinearSolver::FaerConjugateGradient => false,
             LinearSolver::Auto => {
                 self.len() <= AUTO_DIRECT_MAX_CELLS
                     && (dominance > AUTO_CG_DOMINANCE || dominance.is_nan())
@@ -314,6 +409,12 @@ impl PressureSystem {
             Ok(LinearInfo {
                 direct: true,
                 iterations: 0,
+            })
+        } else if method == LinearSolver::FaerConjugateGradient {
+            let iterations = self.faer_pcg(rhs, rel_tol, max_iters)?;
+            Ok(LinearInfo {
+                direct: false,
+                iterations,
             })
         } else {
             let iterations = self.pcg(rhs, rel_tol, max_iters)?;
@@ -403,6 +504,61 @@ impl PressureSystem {
         })
     }
 
+    /// faer's `matrix_free::conjugate_gradient` from `x = 0` with the Jacobi
+    /// preconditioner on the current coefficients; same stopping test as [`Self::pcg`].
+    /// Writes `x` into `rhs`. Does not allocate (the scratch is sized in `new`).
+    fn faer_pcg(
+        &mut self,
+        rhs: &mut [f64],
+        rel_tol: f64,
+        max_iters: usize,
+    ) -> Result<usize, LinearError> {
+        let n = self.len();
+        let op = Stencil {
+            nx: self.nx,
+            ny: self.ny,
+            full_diag: &self.full_diag,
+            ax: &self.ax,
+            ay: &self.ay,
+        };
+        let pre = Jacobi {
+            full_diag: &self.full_diag,
+        };
+        // faer 0.24 leaves the residual uninitialised for `Zero`; x = 0 with
+        // `MaybeNonZero` computes r = b − A·0 explicitly.
+        let params = CgParams::<f64> {
+            initial_guess: InitialGuessStatus::MaybeNonZero,
+            rel_tolerance: rel_tol,
+            abs_tolerance: 0.0,
+            max_iters,
+            ..Default::default()
+        };
+        self.x.fill(0.0);
+        let out = MatMut::from_column_major_slice_mut(&mut self.x, n, 1);
+        let b = MatRef::from_column_major_slice(rhs, n, 1);
+        let stack = MemStack::new(&mut self.faer_cg_stack);
+        let res = conjugate_gradient::conjugate_gradient(
+            out,
+            pre,
+            op,
+            b,
+            params,
+            |_| {},
+            Par::Seq,
+            stack,
+        );
+        match res {
+            Ok(info) => {
+                rhs.copy_from_slice(&self.x);
+                Ok(info.iter_count)
+            }
+            Err(CgError::NoConvergence { rel_residual, .. }) => Err(LinearError::NoConvergence {
+                residual: rel_residual,
+            }),
+            Err(_) => Err(LinearError::CgNotPositiveDefinite),
+        }
+    }
+
     /// `out = A x` with the current coefficients (for tests and residual checks).
     pub fn apply(&mut self, x: &[f64], out: &mut [f64]) {
         self.assemble_full_diag();
@@ -437,7 +593,11 @@ mod tests {
 
     #[test]
     fn direct_and_cg_solve_the_stencil() {
-        for method in [LinearSolver::Direct, LinearSolver::ConjugateGradient] {
+        for method in [
+            LinearSolver::Direct,
+            LinearSolver::ConjugateGradient,
+            LinearSolver::FaerConjugateGradient,
+        ] {
             let mut s = system(7, 5);
             let x_true: Vec<f64> = (0..35).map(|c| ((c * 13) % 11) as f64 - 4.0).collect();
             let mut b = vec![0.0; 35];
@@ -447,6 +607,32 @@ mod tests {
                 // Condition number ~1e4: 1e-9 absolute on O(1) values.
                 assert!((x - t).abs() < 1e-9, "{method:?}: {x} vs {t}");
             }
+        }
+    }
+
+    #[test]
+    fn scalar_cg_takes_faer_cg_iterates() {
+        // The scalar CG is faer's algorithm written out: same iteration count and the
+        // same solution up to round-off on a system that needs many iterations.
+        let n = 9 * 8;
+        let x_true: Vec<f64> = (0..n).map(|c| ((c * 7) % 13) as f64 - 6.0).collect();
+        let mut solutions = Vec::new();
+        for method in [
+            LinearSolver::ConjugateGradient,
+            LinearSolver::FaerConjugateGradient,
+        ] {
+            let mut s = system(9, 8);
+            let mut b = vec![0.0; n];
+            s.apply(&x_true, &mut b);
+            let info = s.solve(&mut b, method, 1e-10, 10_000).unwrap();
+            assert!(!info.direct && info.iterations > 10, "{method:?}: {info:?}");
+            solutions.push((info.iterations, b));
+        }
+        let (i0, x0) = &solutions[0];
+        let (i1, x1) = &solutions[1];
+        assert!(i0.abs_diff(*i1) <= 1, "iterations {i0} vs {i1}");
+        for (a, b) in x0.iter().zip(x1) {
+            assert!((a - b).abs() < 1e-7 * (1.0 + b.abs()), "{a} vs {b}");
         }
     }
 
