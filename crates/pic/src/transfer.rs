@@ -384,6 +384,9 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
         )
             .into_par_iter()
             .enumerate()
+            // Rows are independent (same bits however they are split); keep at least
+            // BLOCK cells per task so that small grids do not pay rayon's dispatch.
+            .with_min_len((BLOCK / nx).max(1))
             .for_each(|(j, (m, px, py, t, v))| {
                 for i in 0..nx {
                     let c = grid.cell(i, j);
