@@ -8,7 +8,8 @@
 //!    search starts at `start` and expands geometrically (step, 2·step, 4·step, …) away
 //!    from the verdict it sees — downwards while it sees GO, upwards while it sees NO GO —
 //!    until it holds a NO GO below a GO. With `jobs = N`, each expansion round evaluates
-//!    the next N expansion points at once.
+//!    the next N expansion points at once; the first round evaluates the start and the
+//!    first N − 1 points above it.
 //! 2. **k-section.** With the bracket `[a, b]` (NO GO at `a`, GO at `b`), each round
 //!    evaluates `N` equally spaced interior points, so the bracket shrinks by a factor
 //!    `N + 1` per round (plain bisection for `N = 1`).
@@ -205,11 +206,21 @@ pub fn find_tc(
     if let Some(hi) = params.hi {
         initial.push(hi);
     }
+    let mut step = params.step;
     if initial.is_empty() {
+        // Every job of the first round is used: the start, and the first expansion
+        // points above it (as if the start were NO GO; if it is GO the search expands
+        // downwards from it as usual, the extra runs then being GO runs above it).
         initial.push(params.start);
+        for k in 1..params.jobs {
+            let t = (params.start + step * f64::powi(2.0, k as i32 - 1)).min(params.ceiling);
+            if !initial.contains(&t) {
+                initial.push(t);
+            }
+        }
+        step *= f64::powi(2.0, params.jobs as i32 - 1);
     }
     run_batch(initial, &mut runs)?;
-    let mut step = params.step;
     while bracket(&runs).is_none() {
         let decided = || runs.iter().filter(|r| r.verdict != Verdict::Failed);
         if decided().next().is_none() {
@@ -414,8 +425,9 @@ mod tests {
 
     #[test]
     fn failed_runs_are_kept_out_of_the_bracket() {
-        // Runs above 840 K fail: the expansion (600; 625, 650; 750, 850) meets a failure
-        // at 850 K and then probes below it, which still brackets the 800 K threshold.
+        // Runs above 840 K fail: the expansion (600, 625; 675, 725; 925, 1125) meets
+        // failures at 925 and 1125 K and then probes below them, which still brackets
+        // the 800 K threshold.
         let params = SearchParams {
             jobs: 2,
             ..SearchParams::default()
@@ -504,6 +516,32 @@ mod tests {
         assert_eq!(one, 1 + 9);
         assert_eq!(two, 1 + 6);
         assert_eq!(three, 1 + 5);
+    }
+
+    #[test]
+    fn the_first_automatic_round_uses_every_job() {
+        let mut batches: Vec<Vec<f64>> = Vec::new();
+        let mut inner = threshold(949.0);
+        let mut eval = |t: &[f64]| {
+            batches.push(t.to_vec());
+            inner(t)
+        };
+        let p = SearchParams {
+            jobs: 2,
+            ..Default::default()
+        };
+        let s = find_tc(&p, &mut eval, &mut |_| {}).unwrap();
+        assert!((s.tc_k - 949.0).abs() <= 0.5);
+        // 600 and 625 together; then 675, 725 (offsets 50, 100); then 925, 1125.
+        assert_eq!(batches[0], vec![600.0, 625.0]);
+        assert_eq!(batches[1], vec![675.0, 725.0]);
+        assert_eq!(batches[2], vec![925.0, 1125.0]);
+        assert!(batches.iter().all(|b| b.len() == 2));
+        // Bracket 200 K -> 1 K by trisection: ceil(log3 200) = 5 rounds.
+        assert_eq!(batches.len(), 3 + 5);
+        // A GO start expands downwards from the start.
+        let s = run(p, threshold(450.0)).unwrap();
+        assert!((s.tc_k - 450.0).abs() <= 0.5);
     }
 
     #[test]

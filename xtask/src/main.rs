@@ -99,6 +99,13 @@ enum Command {
         /// the order and the Richardson estimate need three.
         #[arg(long, value_delimiter = ',', default_value = "1,2,4")]
         factors: Vec<usize>,
+        /// A temperature guessed NO GO on every grid, K (saves the bracketing rounds;
+        /// the search still expands if the guess is wrong).
+        #[arg(long)]
+        lo: Option<f64>,
+        /// A temperature guessed GO on every grid, K.
+        #[arg(long)]
+        hi: Option<f64>,
         #[command(flatten)]
         study: StudyArgs,
     },
@@ -192,8 +199,10 @@ fn run(cli: Cli) -> Result<()> {
         Command::Convergence {
             case,
             factors,
+            lo,
+            hi,
             study: args,
-        } => tasks::convergence(&case, &factors, &args.settings(None, None, true)),
+        } => tasks::convergence(&case, &factors, &args.settings(lo, hi, true)),
         Command::Sensitivity {
             case,
             params,
