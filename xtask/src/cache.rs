@@ -113,6 +113,38 @@ mod tests {
         assert_ne!(k, RunCache::key("case", &o, 600.0, "exe2"));
     }
 
+    /// Stored temperatures come back bit for bit: the k-section computes the next
+    /// temperatures from them, and a temperature one ulp off misses the cache (seen:
+    /// 948.9711934156378 K read back as …379 re-ran a 27 s run; serde_json needs its
+    /// `float_roundtrip` feature for exact parsing).
+    #[test]
+    fn stored_temperatures_round_trip_exactly() {
+        let dir = tempdir().join("roundtrip");
+        let cache = RunCache::new(&dir, true);
+        let mut t = 948.9711934156378f64;
+        for k in 0..200 {
+            // Awkward values: k-section points of irregular brackets.
+            t = t + (t / 3.0 - 300.0) / 7.0 * if k % 2 == 0 { 1.0 } else { -1.0 };
+            let rec = RunRecord {
+                temperature_k: t,
+                verdict: Verdict::NoGo,
+                ignition_time_s: Some(t * 1e-5 / 3.0),
+                wall_time_s: t / 11.0,
+                cached: false,
+                failure: None,
+            };
+            let key = RunCache::key("case", &[], t, "exe");
+            cache.put(&key, &rec).unwrap();
+            let back = cache.get(&key).unwrap();
+            assert_eq!(back.temperature_k.to_bits(), t.to_bits(), "{t:?}");
+            assert_eq!(
+                back.ignition_time_s.map(f64::to_bits),
+                rec.ignition_time_s.map(f64::to_bits)
+            );
+        }
+        let _ = fs::remove_dir_all(&dir);
+    }
+
     /// A study interrupted after a few runs resumes without repeating them, and reaches
     /// the same answer as an uninterrupted study.
     #[test]

@@ -189,9 +189,15 @@ pub fn critical_temperature(
             .iter()
             .any(|r| r.temperature_k > study.no_go_k && r.temperature_k < study.go_k)
         {
-            eprintln!(
-                "!!! A failure lies inside the bracket: it was not narrowed to the tolerance."
-            );
+            if study.go_k - study.no_go_k > 2.0 * settings.search.tol {
+                eprintln!(
+                    "!!! A failure lies inside the bracket: it was not narrowed to the tolerance."
+                );
+            } else {
+                eprintln!(
+                    "!!! A failure lies inside the bracket (the bracket is within the tolerance)."
+                );
+            }
         }
     }
     Ok(StudyReport::new(

@@ -77,6 +77,24 @@ fn grid_label(case: &Path, overrides: &[String]) -> String {
     }
 }
 
+/// The wall time of a study: its elapsed seconds, and, when runs came from the cache, how
+/// many and the wall time they took when they ran (so a re-generated table still shows
+/// what the study cost), e.g. `0.1 (19 of 19 runs cached; 3960 s of run time)`.
+fn wall_label(rep: &StudyReport) -> String {
+    let cached: Vec<_> = rep.runs.iter().filter(|r| r.cached).collect();
+    if cached.is_empty() {
+        format!("{:.1}", rep.wall_time_s)
+    } else {
+        format!(
+            "{:.1} ({} of {} runs cached; {:.0} s of run time)",
+            rep.wall_time_s,
+            cached.len(),
+            rep.runs.len(),
+            rep.runs.iter().map(|r| r.wall_time_s).sum::<f64>()
+        )
+    }
+}
+
 /// The FAILED runs of a study, e.g. `2 (1650, 1250 K)`, or `0`.
 fn failed_label(rep: &StudyReport) -> String {
     let temps: Vec<String> = rep
@@ -145,14 +163,14 @@ pub fn paper(settings: &StudySettings, pictures: bool) -> Result<()> {
         };
         let _ = writeln!(
             s,
-            "| `{file}` | {:.1} | {p} | {d} | [{:.1}, {:.1}] | {} | {} | {} | {:.1} |",
+            "| `{file}` | {:.1} | {p} | {d} | [{:.1}, {:.1}] | {} | {} | {} | {} |",
             rep.tc_k,
             rep.no_go_k,
             rep.go_k,
             grid_label(&cases.join(file), &settings.overrides),
             rep.runs.len(),
             failed_label(rep),
-            rep.wall_time_s
+            wall_label(rep)
         );
     }
     for (file, why) in &failed_cases {
@@ -411,18 +429,19 @@ pub fn convergence(case: &Path, factors: &[usize], settings: &StudySettings) -> 
     let _ = writeln!(s, "Measured {} on {}; tolerance ±{} K. Hot spots kept as the same physical squares (see `xtask/src/tasks.rs` for why 21/42/84 cells rather than 22/44/88 nodes).\n", today(), machine(), settings.search.tol);
     let _ = writeln!(
         s,
-        "| grid (cells) | Tc (K) | bracket (K) | runs | wall (s) |"
+        "| grid (cells) | Tc (K) | bracket (K) | runs | failed runs | wall (s) |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
     for (nx, ny, rep) in &rows {
         let _ = writeln!(
             s,
-            "| {nx}×{ny} | {:.2} | [{:.2}, {:.2}] | {} | {:.0} |",
+            "| {nx}×{ny} | {:.2} | [{:.2}, {:.2}] | {} | {} | {} |",
             rep.tc_k,
             rep.no_go_k,
             rep.go_k,
             rep.runs.len(),
-            rep.wall_time_s
+            failed_label(rep),
+            wall_label(rep)
         );
     }
     let _ = writeln!(s);
