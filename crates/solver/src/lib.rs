@@ -22,7 +22,7 @@ mod params;
 pub mod pressure;
 mod solid;
 
-pub use model::{Budgets, CellView, Checkpoint, GasState, Model};
+pub use model::{Budgets, CellView, Checkpoint, GasState, Model, VANISHING_FRACTION};
 pub use params::{
     Advection, DtLimit, Params, Quantity, ReactionModel, SetupError, StageSeconds, StepError,
     StepInfo,

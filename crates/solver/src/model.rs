@@ -1818,12 +1818,23 @@ impl Model {
             work_total += w.work[c];
             diss_total += w.diss[c];
             dheat_total += w.dheat[c];
-            let dp = ((p - p0) / p0).abs();
-            if dp > max_dp {
-                max_dp = dp;
-                w.dp_cell = c;
-            }
             let mg = w.mg_new[c].max(0.0);
+            // A cell whose gas is vanishing (θg below VANISHING_FRACTION before or after
+            // the step) does not set the pressure-change limit: its pressure is the
+            // solid's, whose EOS is linear in p (the Newton update is exact), and the
+            // rule exists for the gas (its linearised EOS and θg Dp/Dt work).
+            let theta_g1 = if mg > floor {
+                mg / (self.material.gas_density(p, w.tg_new[c]) * v)
+            } else {
+                0.0
+            };
+            if w.theta_g0[c].min(theta_g1) >= VANISHING_FRACTION {
+                let dp = ((p - p0) / p0).abs();
+                if dp > max_dp {
+                    max_dp = dp;
+                    w.dp_cell = c;
+                }
+            }
             self.gas.mass[c] = mg;
             if mg > floor {
                 self.gas.velocity_x[c] = w.pnx[c] / mg;
