@@ -13,6 +13,9 @@
 //! 2. **k-section.** With the bracket `[a, b]` (NO GO at `a`, GO at `b`), each round
 //!    evaluates `N` equally spaced interior points, so the bracket shrinks by a factor
 //!    `N + 1` per round (plain bisection for `N = 1`).
+//!    A FAILED run inside the bracket caps the next points below it (a GO found below
+//!    the failure takes it out of the bracket); only when nothing is left between the
+//!    NO GO end and the failure does the search stop with a wider bracket.
 //! 3. **Stop** when `b − a ≤ 2·tol`; `Tc` is reported as the midpoint `(a + b)/2`, so it
 //!    is within `±tol` of every temperature in the final bracket.
 //!
@@ -286,22 +289,32 @@ pub fn find_tc(
         run_batch(batch, &mut runs)?;
     }
 
-    // 2. k-section. A failed run inside the bracket stops the narrowing: the bracket
-    // is reported as it stands (wider than asked), with the failure in `runs`.
+    // 2. k-section. A failed run inside the bracket caps the narrowing like a failure
+    // caps the expansion: the next points lie between the NO GO end and the lowest
+    // failure, so that a GO below the failure (which takes the failure out of the
+    // bracket) is still found; if there is none down to within 2·tol of the failure,
+    // the bracket is reported as it stands (wider than asked), with the failure in `runs`.
     loop {
         let (a, b) = bracket(&runs).expect("a bracket, once found, persists");
         if b - a <= 2.0 * params.tol {
             break;
         }
-        let failed_inside = runs
+        let lowest_failure = runs
             .iter()
-            .any(|r| r.verdict == Verdict::Failed && r.temperature_k > a && r.temperature_k < b);
-        if failed_inside {
-            break;
-        }
+            .filter(|r| r.verdict == Verdict::Failed && r.temperature_k > a && r.temperature_k < b)
+            .map(|r| r.temperature_k)
+            .fold(f64::INFINITY, f64::min);
+        let top = if lowest_failure.is_finite() {
+            if lowest_failure - a <= 2.0 * params.tol {
+                break;
+            }
+            lowest_failure
+        } else {
+            b
+        };
         let n = params.jobs;
         let batch: Vec<f64> = (1..=n)
-            .map(|k| a + (b - a) * k as f64 / (n + 1) as f64)
+            .map(|k| a + (top - a) * k as f64 / (n + 1) as f64)
             .collect();
         run_batch(batch, &mut runs)?;
     }
@@ -450,6 +463,23 @@ mod tests {
         assert!(s.runs.iter().any(|r| r.verdict == Verdict::Failed
             && r.temperature_k > s.no_go_k
             && r.temperature_k < s.go_k));
+    }
+
+    #[test]
+    fn a_failure_inside_the_bracket_is_stepped_around_when_a_go_lies_below_it() {
+        // Runs in 655–660 K fail; Tc = 640 K. The first k-section round of [625, 725]
+        // meets a failure at 658.3 K and a GO at 691.7 K; the next points lie below the
+        // failure, find a GO at 647.2 K, and the narrowing goes on to ±0.5 K.
+        let params = SearchParams {
+            lo: Some(625.0),
+            hi: Some(725.0),
+            jobs: 2,
+            ..SearchParams::default()
+        };
+        let s = run(params, failing(640.0, 1e9, (655.0, 660.0))).unwrap();
+        assert!((s.tc_k - 640.0).abs() <= 0.5, "{s:?}");
+        assert!(s.go_k - s.no_go_k <= 1.0);
+        assert!(s.runs.iter().any(|r| r.verdict == Verdict::Failed));
     }
 
     #[test]
