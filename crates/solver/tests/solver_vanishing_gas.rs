@@ -62,7 +62,7 @@ fn limits(theta_g: f64) -> Vec<(DtLimit, Option<usize>, f64)> {
 #[test]
 fn a_vanishing_gas_does_not_limit_the_step_by_its_pressure_change() {
     let centre = 2 + 5 * 2;
-    assert!(1e-9 < VANISHING_FRACTION && 1e-3 > VANISHING_FRACTION);
+    const { assert!(1e-9 < VANISHING_FRACTION && 1e-3 > VANISHING_FRACTION) };
     let with_gas = limits(1e-3);
     assert!(
         with_gas
