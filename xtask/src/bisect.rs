@@ -241,14 +241,9 @@ pub fn find_tc(
         // Expand away from what we see: down from the lowest GO if everything is GO,
         // up from the highest NO GO if everything is NO GO (failed runs do not count).
         let all_go = decided().all(|r| r.verdict == Verdict::Go);
-        let mut batch = Vec::with_capacity(params.jobs);
         // A failure above the highest NO GO caps the expansion: probe between the two
         // instead of stepping further up into failing territory.
-        let cap = runs
-            .iter()
-            .filter(|r| r.verdict == Verdict::Failed && r.temperature_k > highest)
-            .map(|r| r.temperature_k)
-            .fold(f64::INFINITY, f64::min);
+        let cap = lowest_failure(&runs, highest, f64::INFINITY);
         if !all_go && cap.is_finite() {
             if cap - highest <= 2.0 * params.tol {
                 return Err(SearchError::Run {
@@ -259,11 +254,10 @@ pub fn find_tc(
                     ),
                 });
             }
-            let n = params.jobs;
-            batch.extend((1..=n).map(|k| highest + (cap - highest) * k as f64 / (n + 1) as f64));
-            run_batch(batch, &mut runs)?;
+            run_batch(interior_points(highest, cap, params.jobs), &mut runs)?;
             continue;
         }
+        let mut batch = Vec::with_capacity(params.jobs);
         for k in 0..params.jobs {
             let offset = step * f64::powi(2.0, k as i32);
             // Clamp to the limits so that the limit itself is tried once before giving up.
@@ -299,24 +293,16 @@ pub fn find_tc(
         if b - a <= 2.0 * params.tol {
             break;
         }
-        let lowest_failure = runs
-            .iter()
-            .filter(|r| r.verdict == Verdict::Failed && r.temperature_k > a && r.temperature_k < b)
-            .map(|r| r.temperature_k)
-            .fold(f64::INFINITY, f64::min);
-        let top = if lowest_failure.is_finite() {
-            if lowest_failure - a <= 2.0 * params.tol {
+        let failure = lowest_failure(&runs, a, b);
+        let top = if failure.is_finite() {
+            if failure - a <= 2.0 * params.tol {
                 break;
             }
-            lowest_failure
+            failure
         } else {
             b
         };
-        let n = params.jobs;
-        let batch: Vec<f64> = (1..=n)
-            .map(|k| a + (top - a) * k as f64 / (n + 1) as f64)
-            .collect();
-        run_batch(batch, &mut runs)?;
+        run_batch(interior_points(a, top, params.jobs), &mut runs)?;
     }
     let (no_go_k, go_k) = bracket(&runs).expect("bracket");
     Ok(Study {
@@ -355,6 +341,21 @@ fn validate(p: &SearchParams) -> Result<(), SearchError> {
 }
 
 /// The current bracket: the lowest GO and the highest NO GO below it.
+/// The lowest temperature strictly between `lo` and `hi` whose run FAILED (∞ if none).
+fn lowest_failure(runs: &[RunRecord], lo: f64, hi: f64) -> f64 {
+    runs.iter()
+        .filter(|r| r.verdict == Verdict::Failed && r.temperature_k > lo && r.temperature_k < hi)
+        .map(|r| r.temperature_k)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// `n` equally spaced points strictly inside `(lo, hi)`.
+fn interior_points(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (1..=n)
+        .map(|k| lo + (hi - lo) * k as f64 / (n + 1) as f64)
+        .collect()
+}
+
 fn bracket(runs: &[RunRecord]) -> Option<(f64, f64)> {
     let go = runs
         .iter()

@@ -171,7 +171,8 @@ pub struct Checkpoint {
 const MASS_FLOOR: f64 = 1e-14;
 
 /// Volume fraction below which a phase of a cell counts as vanishing for the
-/// temperature-change limit of Δt (docs/numerics.md, vanishing phases).
+/// temperature-change limit of Δt, and a vanishing gas for the pressure-change limit
+/// (docs/numerics.md, time-step rules).
 pub const VANISHING_FRACTION: f64 = 1e-6;
 
 /// Scratch for one step: allocated once, sized by the grid.

@@ -15,8 +15,7 @@ mod common;
 
 use common::*;
 use ignis_grid::Grid;
-use ignis_pic::{CellSeed, Particles};
-use ignis_solver::{DtLimit, GasState, Model, Params, ReactionModel, VANISHING_FRACTION};
+use ignis_solver::{DtLimit, Params, ReactionModel, VANISHING_FRACTION};
 
 /// Steps the box 40 times at its recommended Δt; returns the limits seen with their cells
 /// and the gas fraction of the limiting cell (of the centre for the global limits).
@@ -26,17 +25,6 @@ fn limits(theta_g: f64) -> Vec<(DtLimit, Option<usize>, f64)> {
     let grid = Grid::new(n, n, 5e-3, 5e-3, [0.0, 0.0]).unwrap();
     let (p, t0) = (50.33e6, 300.0);
     let centre = grid.cell(2, 2);
-    let rho_s = m.solid_density(p, t0);
-    let particles = Particles::seed(&grid, 2, |_| {
-        Some(CellSeed {
-            density: rho_s,
-            solid_fraction: 1.0 - theta_g,
-            temperature: t0,
-            velocity: [0.0; 2],
-        })
-    })
-    .unwrap();
-    let gas = GasState::uniform(&grid, &m, theta_g, p, t0, [0.0; 2]);
     // The temperature rule is switched off (a huge allowed change) so that the
     // pressure-change rule is the one under test.
     let params = Params {
@@ -44,7 +32,18 @@ fn limits(theta_g: f64) -> Vec<(DtLimit, Option<usize>, f64)> {
         max_temperature_change: 1e6,
         ..Params::default()
     };
-    let mut model = Model::new(grid, pressure_box(p, t0), m, params, gas, particles).unwrap();
+    let mut model = mixture_model(
+        grid,
+        pressure_box(p, t0),
+        m,
+        params,
+        1.0 - theta_g,
+        p,
+        t0,
+        [0.0; 2],
+        [0.0; 2],
+        2,
+    );
     let mut q = vec![0.0; grid.n_cells()];
     q[centre] = 1e16;
     model.set_heat_sources(&q, &vec![0.0; grid.n_cells()]);
