@@ -699,7 +699,7 @@ impl Model {
             let p = self.gas.pressure[c];
             let tg = self.gas.temperature[c];
             let mg = self.gas.mass[c];
-            let ts = if self.w.mst[c] > 0.0 {
+            let ts = if self.w.mst[c] > 0.0 || self.w.ms[c] > 0.0 {
                 self.w.ts[c]
             } else {
                 tg
@@ -854,7 +854,13 @@ impl Model {
             let tg = self.gas.temperature[c];
             // Nearest-cell solid (see solid.rs): what the particles of this cell hold.
             let ms = mst_[c];
-            let ts = if ms > 0.0 { ts_[c] } else { tg };
+            // A cell with no particle centre but smooth solid mass (particles of the
+            // neighbouring cells reach into it through the shape functions) keeps that
+            // solid's own temperature: its density enters the pressure equation, and
+            // with Ts := Tg an expanding gas would cool the smooth solid with it, whose
+            // thermal contraction frees volume for more expansion (a run-away to 0 K).
+            let smooth_solid = ms_[c] > 0.0;
+            let ts = if ms > 0.0 || smooth_solid { ts_[c] } else { tg };
             let theta_s = (ms / (m.solid_density(p, ts) * v)).clamp(0.0, 1.0);
             let theta_g = (mg / (m.gas_density(p, tg) * v)).clamp(0.0, 1.0);
             let qs = self.heat_solid[c];
@@ -907,6 +913,13 @@ impl Model {
                     }
                 })?;
             ms1t_[c] = out.solid_mass;
+            if ms == 0.0 && smooth_solid {
+                // No particle here to receive heat: the smooth solid keeps its temperature
+                // (the integrator's "Ts follows Tg" is for a cell without any solid).
+                ts1_[c] = ts;
+            } else {
+                ts1_[c] = out.solid_temperature;
+            }
             // The smooth solid mass of the pressure equation loses the same fraction.
             ms1_[c] = if ms > 0.0 {
                 ms_[c] * (out.solid_mass / ms)
@@ -915,7 +928,6 @@ impl Model {
                 ms_[c]
             };
             mg1_[c] = out.gas_mass;
-            ts1_[c] = out.solid_temperature;
             tg1_[c] = out.gas_temperature;
             burnt_[c] = out.burnt_mass;
             // Exchange conductance Ke θs θg V at the end state (W/(m K)), for sharing

@@ -145,7 +145,8 @@ impl SolidPhase {
         self.nodes_valid = true;
     }
 
-    /// Cell solid mass (smooth), velocity (smooth), nearest-cell mass and temperature,
+    /// Cell solid mass (smooth), velocity (smooth), nearest-cell mass and the cell's solid
+    /// temperature (nearest-cell; smooth where no particle centre lies in the cell),
     /// from the last P2G.
     pub(crate) fn gather(
         &mut self,
@@ -169,8 +170,14 @@ impl SolidPhase {
             }
             let mn = self.near.mass[c];
             mst[c] = mn;
+            // The particles' temperature where a particle centre lies in the cell; where
+            // only the smooth (nodal) solid reaches into it, the smooth solid's own
+            // temperature (its density in the pressure equation must not follow the
+            // gas: see `Model::exchange`).
             ts[c] = if mn > 0.0 {
                 self.near.temperature[c]
+            } else if m > 0.0 {
+                self.cells.temperature[c]
             } else {
                 0.0
             };

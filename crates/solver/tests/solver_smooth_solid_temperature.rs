@@ -1,0 +1,98 @@
+//! A cell with no particle centre of its own still holds smooth solid mass (the particles
+//! of the neighbouring cells reach into it through the shape functions), and that solid's
+//! volume enters the cell's pressure equation. Its temperature must be the temperature of
+//! the particles it comes from, not the cell's gas temperature.
+//!
+//! Found in the violent phase of a GO run (`hotspot-2pct` at 953 K, 2.9 ms): with Ts := Tg
+//! in such a cell, the gas expanding along a pressure side cooled the smooth solid with it,
+//! the solid's thermal contraction gave the gas more room, and gas and "solid" ran away
+//! together to 0 K (Δt collapsed, the run failed). The same rule also gave the burnt-out hot
+//! cell of every hot-spot run a smooth solid at the flame temperature (~1800 K) instead of
+//! the ~440 K of the neighbouring particles.
+//!
+//! Set-up: a 5 × 5 box at 50.33 MPa with pressure sides, 300 K solid (θs = 0.95,
+//! 2 × 2 particles per cell) everywhere except the centre cell, which has no particles; its
+//! gas is hot (1500 K) and fills what the smooth solid leaves of it. No reaction, so the
+//! centre's smooth solid has nothing to exchange heat with. After a few steps the centre's
+//! solid temperature must be the smooth particle temperature (300 K, to the 0.5 K the
+//! neighbouring particles can have changed by), and the cell's volume constraint
+//! θg + Ms / (ρs(p, Ts) V) = 1 must hold with that temperature to 1 % of the shift of θs
+//! that Ts = 1500 K would give (computed in the test; the view's smooth mass is gathered
+//! from the moved particles, so the closure is not exact to round-off).
+
+mod common;
+
+use common::*;
+use ignis_grid::Grid;
+use ignis_pic::{CellSeed, Particles};
+use ignis_solver::{GasState, Model, Params, ReactionModel};
+
+#[test]
+fn smooth_solid_in_a_cell_without_particles_keeps_the_particles_temperature() {
+    let m = material();
+    let n = 5;
+    let grid = Grid::new(n, n, 5e-3, 5e-3, [0.0, 0.0]).unwrap();
+    let (p, t0, t_hot, theta_s) = (50.33e6, 300.0, 1500.0, 0.95);
+    let centre = grid.cell(2, 2);
+    let rho_s = m.solid_density(p, t0);
+    let seed = || {
+        Particles::seed(&grid, 2, |c| {
+            (c != centre).then_some(CellSeed {
+                density: rho_s,
+                solid_fraction: theta_s,
+                temperature: t0,
+                velocity: [0.0; 2],
+            })
+        })
+        .unwrap()
+    };
+    let params = Params {
+        reaction: ReactionModel::Inert,
+        ..Params::default()
+    };
+    let v = grid.cell_volume();
+    // The smooth solid mass the centre receives from its neighbours (a first model, only
+    // to read it), then gas filling the rest of the centre at t_hot.
+    let probe = Model::new(
+        grid,
+        pressure_box(p, t0),
+        m,
+        params,
+        GasState::uniform(&grid, &m, 1.0 - theta_s, p, t0, [0.0; 2]),
+        seed(),
+    )
+    .unwrap();
+    let ms_centre = probe.cells().solid_mass[centre];
+    assert!(
+        ms_centre > 0.1 * rho_s * v,
+        "the centre should receive smooth solid from its neighbours: {ms_centre:e} kg"
+    );
+    let mut gas = GasState::uniform(&grid, &m, 1.0 - theta_s, p, t0, [0.0; 2]);
+    let theta_g_centre = 1.0 - ms_centre / (rho_s * v);
+    gas.temperature[centre] = t_hot;
+    gas.mass[centre] = m.gas_density(p, t_hot) * theta_g_centre * v;
+    let mut model = Model::new(grid, pressure_box(p, t0), m, params, gas, seed()).unwrap();
+    let mut dt = 1e-8;
+    for _ in 0..5 {
+        dt = model.step(dt).unwrap().dt_next;
+    }
+    let cells = model.cells();
+    let ts = cells.temperature_solid[centre];
+    assert!(
+        (ts - t0).abs() < 0.5,
+        "the centre's smooth solid should be at the particles' {t0} K, got {ts} K (gas {} K)",
+        model.gas_temperature()[centre]
+    );
+    let pc = model.pressure()[centre];
+    let ms = cells.solid_mass[centre];
+    let closure = cells.theta_g[centre] + ms / (m.solid_density(pc, t0) * v);
+    // What the hot reading would change in the solid fraction: the size to resolve.
+    let hot_shift = ms / v * (1.0 / m.solid_density(pc, t_hot) - 1.0 / m.solid_density(pc, t0));
+    assert!(
+        (closure - 1.0).abs() < 0.01 * hot_shift,
+        "θg + θs(Ts = {t0} K) = {closure} in the centre (should be 1 within 1 % of the \
+         {hot_shift:.3e} the 1500 K reading would move θs)"
+    );
+    // The gas there is still hot: it kept its own temperature (nothing to exchange with).
+    assert!(model.gas_temperature()[centre] > 1000.0);
+}
