@@ -119,6 +119,13 @@ enum Command {
         /// Relative change of each parameter.
         #[arg(long, default_value_t = 0.1)]
         rel: f64,
+        /// A temperature guessed NO GO for every variant, K (saves the bracketing rounds;
+        /// a study whose Tc lies outside expands as usual).
+        #[arg(long)]
+        lo: Option<f64>,
+        /// A temperature guessed GO for every variant, K.
+        #[arg(long)]
+        hi: Option<f64>,
         #[command(flatten)]
         study: StudyArgs,
     },
@@ -207,12 +214,14 @@ fn run(cli: Cli) -> Result<()> {
             case,
             params,
             rel,
+            lo,
+            hi,
             study: args,
         } => {
             if !(rel > 0.0 && rel < 1.0) {
                 bail!("--rel must be in (0, 1), got {rel}");
             }
-            tasks::sensitivity(&case, &params, rel, &args.settings(None, None, true))
+            tasks::sensitivity(&case, &params, rel, &args.settings(lo, hi, true))
         }
         Command::Sweep {
             case,

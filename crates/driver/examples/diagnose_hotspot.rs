@@ -7,7 +7,9 @@
 //! Environment switches (sensitivity variants, all off by default):
 //! `REGIME=gas` (A3 with the gas temperature), `SOLID_FIXED=1` (the solid cannot move),
 //! `YIELD=<Pa>` (von Mises cap), `DRAG=<factor>` (drag_scale), `NU=<factor>` (nusselt_scale),
-//! `SOURCE=solid` (all of the A8 energy into the solid), `NX=<cells>` (grid).
+//! `SOURCE=solid` (all of the A8 energy into the solid), `NX=<cells>` (grid),
+//! `WATCH=<i>,<j>` with `WATCH_FROM=<s>`: one line per step from that time on for cell (i, j)
+//! (its state and the step's Δt limit), to see what collapses Δt in a failing run.
 
 use ignis_grid::{Boundaries, BoundaryCondition, Grid};
 use ignis_laws::{RegimeTemperature, PBX9501};
@@ -89,6 +91,11 @@ fn main() {
     model.set_heat_sources(&q_s, &q_g);
     let b0 = model.budgets();
     let (ms0, mg0) = (b0.solid_mass, b0.gas_mass);
+    let watch: Option<usize> = std::env::var("WATCH").ok().map(|w| {
+        let ij: Vec<usize> = w.split(',').map(|v| v.trim().parse().unwrap()).collect();
+        grid.cell(ij[0], ij[1])
+    });
+    let watch_from = env_f("WATCH_FROM").unwrap_or(0.0);
     let mut dt: f64 = 1e-8;
     let mut steps = 0u64;
     let mut rejected = 0u64;
@@ -113,6 +120,34 @@ fn main() {
                 steps += 1;
                 dt = info.dt_next;
                 let t = model.time();
+                if let Some(k) = watch.filter(|_| t >= watch_from) {
+                    let c = model.cells();
+                    let gs = model.gas();
+                    println!(
+                        "W t {t:.9e} dt {:.3e} next {:.3e} {:?} {:?} | p {:.6e} thg {:.6e} Mg {:.4e} Ms {:.6e} Tg {:.1} Ts {:.1} ug ({:.2}, {:.2}) us ({:.3}, {:.3}) R {:.3e} dp {:.3e} outer {} | Eimb {:.4e} H {:.6e} KE {:.4e} W {:.4e}",
+                        info.dt,
+                        info.dt_next,
+                        info.limit,
+                        info.limit_cell.map(|q| (q % grid.nx(), q / grid.nx())),
+                        gs.pressure[k],
+                        c.theta_g[k],
+                        gs.mass[k],
+                        c.solid_mass[k],
+                        gs.temperature[k],
+                        c.temperature_solid[k],
+                        gs.velocity_x[k],
+                        gs.velocity_y[k],
+                        c.velocity_solid_x[k],
+                        c.velocity_solid_y[k],
+                        c.reaction_rate[k],
+                        info.max_pressure_change,
+                        info.outer_iterations,
+                        model.budgets().energy_imbalance(),
+                        model.budgets().enthalpy,
+                        model.budgets().kinetic_energy,
+                        model.budgets().pressure_work,
+                    );
+                }
                 if t >= next_print || (heating && (t - t_heat).abs() < 1e-15) {
                     let b = model.budgets();
                     let c = model.cells();
@@ -156,6 +191,9 @@ fn main() {
                 }
             }
             Err(e) => {
+                if watch.is_some() && model.time() >= watch_from {
+                    println!("E t {:.9e} h {h:.3e}: {e}", model.time());
+                }
                 rejected += 1;
                 dt = h * 0.5;
                 if rejected > 2000 {
