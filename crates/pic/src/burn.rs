@@ -72,16 +72,32 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
         let kernel = |c: usize, lo: usize, win: &mut [[f64; 5]], ch: ColumnsMut<'_>| -> usize {
             let start = c * CHUNK;
             let mut deleted = 0;
+            // Particles are sorted by cell: with a per-cell rate, consecutive particles
+            // share the factor e^{−RΔt} (the same bits: the same argument).
+            let mut last: Option<(usize, f64)> = None;
             for k in 0..ch.x.len() {
                 let cell = g.cell_of(ch.x[k], ch.y[k]);
-                let r = match rate {
-                    BurnRate::Uniform(r) => r,
-                    BurnRate::PerCell(r) => r[cell],
-                    BurnRate::PerParticle(r) => r[start + k],
+                let f = match rate {
+                    BurnRate::Uniform(r) => (-r * dt).exp(),
+                    BurnRate::PerCell(r) => match last {
+                        Some((lc, f)) if lc == cell => f,
+                        _ => {
+                            debug_assert!(
+                                r[cell] >= 0.0,
+                                "burn rate must be >= 0, got {}",
+                                r[cell]
+                            );
+                            let f = (-r[cell] * dt).exp();
+                            last = Some((cell, f));
+                            f
+                        }
+                    },
+                    BurnRate::PerParticle(r) => {
+                        debug_assert!(r[start + k] >= 0.0, "burn rate must be >= 0");
+                        (-r[start + k] * dt).exp()
+                    }
                 };
-                debug_assert!(r >= 0.0, "burn rate must be >= 0, got {r}");
                 let m = ch.mass[k];
-                let f = (-r * dt).exp();
                 let mut m_new = m * f;
                 let mut v_new = ch.volume[k] * f;
                 if m_new < spent * ch.mass0[k] {
