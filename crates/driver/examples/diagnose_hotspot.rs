@@ -8,6 +8,7 @@
 //! `REGIME=gas` (A3 with the gas temperature), `SOLID_FIXED=1` (the solid cannot move),
 //! `YIELD=<Pa>` (von Mises cap), `DRAG=<factor>` (drag_scale), `NU=<factor>` (nusselt_scale),
 //! `SOURCE=solid` (all of the A8 energy into the solid), `NX=<cells>` (grid),
+//! `SMOOTH_EXCHANGE=1` (`Params::smooth_solid_exchange`),
 //! `WATCH=<i>,<j>` with `WATCH_FROM=<s>`: one line per step from that time on for cell (i, j)
 //! (its state and the step's Δt limit), to see what collapses Δt in a failing run.
 
@@ -45,6 +46,9 @@ fn main() {
     let mut params = Params::default();
     if std::env::var("SOLID_FIXED").is_ok() {
         params.solid_fixed = true;
+    }
+    if std::env::var("SMOOTH_EXCHANGE").is_ok() {
+        params.smooth_solid_exchange = true;
     }
     let source_solid_only = std::env::var("SOURCE")
         .map(|v| v == "solid")

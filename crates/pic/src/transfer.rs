@@ -352,6 +352,67 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
             });
     }
 
+    /// Cell → particle temperature increments through the smooth view: the transpose of
+    /// [`Transfer::nodes_to_cells`] gives node increments `ΔT_n = Σ_c w_nc ΔT_c`
+    /// (`w_nc` = 1 / number of cells at the node), which the shape functions carry to
+    /// the particles, `ΔT_p += Σ_n S_pn ΔT_n`. With the particles as at the last
+    /// [`Transfer::particles_to_grid`], `Σ_p m_p ΔT_p = Σ_c M_c ΔT_c` exactly in exact
+    /// arithmetic, `M_c` the smooth cell mass of `nodes_to_cells`: heat given to a cell's
+    /// smooth solid lands, conserved, on the particles that make it up. `node_delta` is
+    /// scratch (one value per node, overwritten).
+    ///
+    /// # Panics
+    /// If `delta` is not a cell field or `node_delta` not a node field of this grid.
+    pub fn add_smooth_temperature_increment(
+        &self,
+        particles: &mut Particles,
+        delta: &[f64],
+        node_delta: &mut [f64],
+    ) {
+        let grid = self.grid;
+        assert_eq!(delta.len(), grid.n_cells(), "delta must be a cell field");
+        assert_eq!(
+            node_delta.len(),
+            grid.n_nodes(),
+            "node_delta must be a node field"
+        );
+        let (nx, ny) = (grid.nx(), grid.ny());
+        let share = |i: usize, n: usize| if i == 0 || i == n { 1.0 } else { 0.5 };
+        node_delta.fill(0.0);
+        for j in 0..ny {
+            for i in 0..nx {
+                let c = grid.cell(i, j);
+                let d = delta[c];
+                if d == 0.0 {
+                    continue;
+                }
+                for (k, nd) in grid.cell_nodes(c).into_iter().enumerate() {
+                    let (ni, nj) = (i + (k & 1), j + (k >> 1));
+                    node_delta[nd] += share(ni, nx) * share(nj, ny) * d;
+                }
+            }
+        }
+        let (g, shape) = (self.geo, self.shape);
+        let row = nx + 1;
+        let c = particles.columns_mut();
+        let (x, y) = (&*c.x, &*c.y);
+        let node_delta = &*node_delta;
+        c.temperature
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(4096)
+            .for_each(|(p, t)| {
+                let st = stencil(&shape, &g, x[p], y[p]);
+                let mut sum = 0.0;
+                for b in 0..K {
+                    for a in 0..K {
+                        sum += st.weight(a, b) * node_delta[st.node(a, b, row)];
+                    }
+                }
+                *t += sum;
+            });
+    }
+
     /// Node → cell: each node's mass, momentum, m·T and volume are shared equally among
     /// the cells around it (¼ each inside, ½ on an edge, all of it at a corner), so the
     /// cell sums equal the node sums and hence the particle sums exactly in exact

@@ -861,11 +861,15 @@ impl Model {
             // thermal contraction frees volume for more expansion (a run-away to 0 K).
             let smooth_solid = ms_[c] > 0.0;
             let ts = if ms > 0.0 || smooth_solid { ts_[c] } else { tg };
-            let theta_s = (ms / (m.solid_density(p, ts) * v)).clamp(0.0, 1.0);
+            // Option `smooth_solid_exchange`: such a cell's gas exchanges heat with the
+            // smooth solid (inert: nothing of it burns here).
+            let smooth_exchange = self.params.smooth_solid_exchange && ms == 0.0 && smooth_solid;
+            let ms_ex = if smooth_exchange { ms_[c] } else { ms };
+            let theta_s = (ms_ex / (m.solid_density(p, ts) * v)).clamp(0.0, 1.0);
             let theta_g = (mg / (m.gas_density(p, tg) * v)).clamp(0.0, 1.0);
             let qs = self.heat_solid[c];
             let qg = self.heat_gas[c];
-            let active = ms > 0.0 || qs != 0.0 || qg != 0.0;
+            let active = ms_ex > 0.0 || qs != 0.0 || qg != 0.0;
             if !active || ms + mg <= 0.0 {
                 ms1_[c] = ms_[c];
                 ms1t_[c] = ms;
@@ -889,13 +893,17 @@ impl Model {
                 material: &m,
                 slip,
                 coupling: self.coupling[c],
-                reaction: self.params.reaction,
+                reaction: if smooth_exchange {
+                    ReactionModel::Inert
+                } else {
+                    self.params.reaction
+                },
                 heat_exchange: self.params.heat_exchange,
             };
             let input = ExchangeInput {
                 volume: v,
                 pressure: p,
-                solid_mass: ms,
+                solid_mass: ms_ex,
                 gas_mass: mg,
                 solid_temperature: ts,
                 gas_temperature: tg,
@@ -912,8 +920,10 @@ impl Model {
                         message: e.to_string(),
                     }
                 })?;
+            // The solid mass the exchange acted on (nearest-cell, or the smooth solid
+            // with `smooth_solid_exchange`): it shares the step's pressure work.
             ms1t_[c] = out.solid_mass;
-            if ms == 0.0 && smooth_solid {
+            if ms == 0.0 && smooth_solid && !smooth_exchange {
                 // No particle here to receive heat: the smooth solid keeps its temperature
                 // (the integrator's "Ts follows Tg" is for a cell without any solid).
                 ts1_[c] = ts;
@@ -958,7 +968,7 @@ impl Model {
             // after the step) holds a negligible share of the cell's heat capacity: its
             // temperature may jump without affecting anything, so it does not limit Δt
             // (otherwise the gas left in a fully compacted corner cell drives Δt to 0).
-            if ms > 0.0 && theta_s.min(out.theta_s) >= VANISHING_FRACTION {
+            if ms_ex > 0.0 && theta_s.min(out.theta_s) >= VANISHING_FRACTION {
                 let r = rel(out.solid_temperature, ts);
                 if r > w.max_dtemp {
                     w.max_dtemp = r;
@@ -1899,6 +1909,7 @@ impl Model {
             &w.usy,
             &self.gas.pressure,
             self.params.solid_fixed,
+            self.params.smooth_solid_exchange,
             self.params.stage_timers,
         );
         let (sec_burn, sec_p2g) = (sink.seconds_burn, sink.seconds_p2g);

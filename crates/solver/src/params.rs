@@ -63,6 +63,13 @@ pub struct Params {
     /// enthalpy as heat (decision A16; absent from (8), (9) as printed). Without it an
     /// ideal gas throttled through the bed cools by `Δp/(ρg Cpg)`. Default true.
     pub drag_heating: bool,
+    /// Let the gas of a cell without particle centres exchange heat with the cell's smooth
+    /// solid (the particles of the neighbouring cells that reach into it), the heat going
+    /// to those particles through the shape functions (energy-conservative; nothing burns
+    /// there). Off by default (the exchange partner is the nearest-cell solid only): an
+    /// experimental cure of the violent-phase collapse of docs/numerics.md, whose effect
+    /// on Tc is measured there before it can become a default.
+    pub smooth_solid_exchange: bool,
     /// Hold the solid at rest (a fixed bed, for verification): the solid velocity is
     /// zero after every step. Default false.
     pub solid_fixed: bool,
@@ -105,6 +112,7 @@ impl Default for Params {
             exchange: ExchangeParams::default(),
             gas_viscosity: true,
             drag_heating: true,
+            smooth_solid_exchange: false,
             solid_fixed: false,
             heat_exchange: true,
             cfl_elastic: 0.4,

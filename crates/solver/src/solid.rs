@@ -68,6 +68,9 @@ pub(crate) struct SolidPhase {
     rate: Vec<f64>,
     rho: Vec<f64>,
     dtc: Vec<f64>,
+    /// Smooth-solid temperature increments (`smooth_solid_exchange`) and their nodes.
+    dts: Vec<f64>,
+    node_dts: Vec<f64>,
     sink_mass: Vec<f64>,
     sink_enthalpy: Vec<f64>,
     sink_px: Vec<f64>,
@@ -117,6 +120,8 @@ impl SolidPhase {
             rate: vec![0.0; n],
             rho: vec![0.0; n],
             dtc: vec![0.0; n],
+            dts: vec![0.0; n],
+            node_dts: vec![0.0; nn],
             sink_mass: vec![0.0; n],
             sink_enthalpy: vec![0.0; n],
             sink_px: vec![0.0; n],
@@ -252,6 +257,7 @@ impl SolidPhase {
         usy_new: &[f64],
         pressure: &[f64],
         fixed: bool,
+        smooth_exchange: bool,
         timers: bool,
     ) -> Sink<'_> {
         let clock = || timers.then(std::time::Instant::now);
@@ -348,6 +354,28 @@ impl SolidPhase {
         // assumes) and before the particles move.
         self.particles
             .add_cell_temperature_increment(grid, &self.dtc);
+        // With `smooth_solid_exchange`, what the exchange gave the smooth solid of a cell
+        // without particle centres goes to the particles that make it up (through the
+        // nodes: exactly the heat M_c Cs ΔT_c, the particles being those of the P2G).
+        if smooth_exchange {
+            let mut any = false;
+            for c in 0..grid.n_cells() {
+                let d = if ms_near[c] == 0.0 && ms_old[c] > 0.0 {
+                    ts_new[c] - ts_old[c]
+                } else {
+                    0.0
+                };
+                self.dts[c] = d;
+                any |= d != 0.0;
+            }
+            if any {
+                self.pic.add_smooth_temperature_increment(
+                    &mut self.particles,
+                    &self.dts,
+                    &mut self.node_dts,
+                );
+            }
+        }
         self.burn.clear();
         self.out.clear();
         let t_burn = clock();

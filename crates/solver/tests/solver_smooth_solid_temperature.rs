@@ -23,7 +23,7 @@
 mod common;
 
 use common::*;
-use ignis_grid::Grid;
+use ignis_grid::{Boundaries, BoundaryCondition, Grid};
 use ignis_pic::{CellSeed, Particles};
 use ignis_solver::{GasState, Model, Params, ReactionModel};
 
@@ -95,4 +95,100 @@ fn smooth_solid_in_a_cell_without_particles_keeps_the_particles_temperature() {
     );
     // The gas there is still hot: it kept its own temperature (nothing to exchange with).
     assert!(model.gas_temperature()[centre] > 1000.0);
+}
+
+/// With `Params::smooth_solid_exchange` (experimental, off by default) the same centre's hot
+/// gas exchanges heat with the smooth solid and the heat goes to the neighbouring
+/// particles: after 2 µs (~20 of the exchange's relaxation times here) the gas must be
+/// within 1 % of the initial 1200 K difference of the centre's smooth solid temperature,
+/// the particles around it must have warmed, and
+/// the model's energy budget must close to 1e-10 of its enthalpy (without the transfer to
+/// the particles they do not warm: checked by disabling it). Without the option the gas
+/// stays hot (no exchange partner).
+#[test]
+fn smooth_solid_exchange_cools_the_gas_and_conserves_energy() {
+    let m = material();
+    let n = 5;
+    let grid = Grid::new(n, n, 5e-3, 5e-3, [0.0, 0.0]).unwrap();
+    let (p, t0, t_hot, theta_s) = (50.33e6, 300.0, 1500.0, 0.95);
+    let centre = grid.cell(2, 2);
+    let rho_s = m.solid_density(p, t0);
+    let v = grid.cell_volume();
+    let seed = || {
+        Particles::seed(&grid, 2, |c| {
+            (c != centre).then_some(CellSeed {
+                density: rho_s,
+                solid_fraction: theta_s,
+                temperature: t0,
+                velocity: [0.0; 2],
+            })
+        })
+        .unwrap()
+    };
+    let run = |smooth: bool| {
+        let params = Params {
+            reaction: ReactionModel::Inert,
+            smooth_solid_exchange: smooth,
+            ..Params::default()
+        };
+        let gas0 = GasState::uniform(&grid, &m, 1.0 - theta_s, p, t0, [0.0; 2]);
+        let probe = Model::new(
+            grid,
+            Boundaries::all(BoundaryCondition::Wall),
+            m,
+            params,
+            gas0.clone(),
+            seed(),
+        )
+        .unwrap();
+        let ms_centre = probe.cells().solid_mass[centre];
+        let mut gas = gas0;
+        gas.temperature[centre] = t_hot;
+        gas.mass[centre] = m.gas_density(p, t_hot) * (1.0 - ms_centre / (rho_s * v)) * v;
+        let mut model = Model::new(
+            grid,
+            Boundaries::all(BoundaryCondition::Wall),
+            m,
+            params,
+            gas,
+            seed(),
+        )
+        .unwrap();
+        let h0 = model.budgets().enthalpy;
+        let mut dt = 1e-8;
+        while model.time() < 2e-6 {
+            dt = model.step(dt).unwrap().dt_next;
+        }
+        let b = model.budgets();
+        let t_max_particle = model
+            .particles()
+            .columns()
+            .temperature
+            .iter()
+            .fold(0.0f64, |a, &t| a.max(t));
+        (
+            model.gas_temperature()[centre] - model.cells().temperature_solid[centre],
+            t_max_particle,
+            b.energy_imbalance().abs() / h0,
+        )
+    };
+    let (d_off, tp_off, e_off) = run(false);
+    let (d_on, tp_on, e_on) = run(true);
+    eprintln!("Tg - Ts in the centre after 2 µs: {d_off} K (off), {d_on} K (on)");
+    assert!(
+        d_off > 0.5 * (t_hot - t0),
+        "without the option the gas keeps its heat: Tg − Ts = {d_off} K"
+    );
+    assert!(
+        d_on.abs() < 0.01 * (t_hot - t0),
+        "with the option the gas should relax to the smooth solid: Tg − Ts = {d_on} K"
+    );
+    assert!(
+        tp_on > tp_off,
+        "the neighbouring particles should warm: {tp_on} vs {tp_off} K"
+    );
+    assert!(
+        e_off < 1e-10 && e_on < 1e-10,
+        "energy imbalance {e_off:e} (off), {e_on:e} (on)"
+    );
 }
