@@ -7,7 +7,8 @@
 //! 1. **Bracketing.** With `lo`/`hi` given, both ends are evaluated first. Otherwise the
 //!    search starts at `start` and expands geometrically (step, 2·step, 4·step, …) away
 //!    from the verdict it sees — downwards while it sees GO, upwards while it sees NO GO —
-//!    until it holds a NO GO below a GO. With `jobs = N`, each expansion round evaluates
+//!    until it holds a NO GO below a GO. While every run so far has FAILED it steps down
+//!    from the lowest failure (failures come after ignition, in the violent phase). With `jobs = N`, each expansion round evaluates
 //!    the next N expansion points at once; the first round evaluates the start and the
 //!    first N − 1 points above it.
 //! 2. **k-section.** With the bracket `[a, b]` (NO GO at `a`, GO at `b`), each round
@@ -227,10 +228,34 @@ pub fn find_tc(
     while bracket(&runs).is_none() {
         let decided = || runs.iter().filter(|r| r.verdict != Verdict::Failed);
         if decided().next().is_none() {
-            return Err(SearchError::Run {
-                temperature: runs[0].temperature_k,
-                message: "every run of the first batch failed numerically".into(),
-            });
+            // Every run so far failed. Numerical failures come in the violent phase after
+            // ignition, so a decided run is looked for below the lowest failure, stepping
+            // down geometrically (a NO GO found there is then capped by the failures
+            // above it, below).
+            let lowest_failed = runs
+                .iter()
+                .map(|r| r.temperature_k)
+                .fold(f64::INFINITY, f64::min);
+            let mut batch = Vec::with_capacity(params.jobs);
+            for k in 0..params.jobs {
+                let t = (lowest_failed - step * f64::powi(2.0, k as i32)).max(params.floor);
+                if batch.contains(&t) || runs.iter().any(|r| r.temperature_k == t) {
+                    break;
+                }
+                batch.push(t);
+            }
+            if batch.is_empty() {
+                return Err(SearchError::Run {
+                    temperature: lowest_failed,
+                    message: format!(
+                        "every run failed numerically, down to the floor of {} K",
+                        params.floor
+                    ),
+                });
+            }
+            step *= f64::powi(2.0, params.jobs as i32);
+            run_batch(batch, &mut runs)?;
+            continue;
         }
         let lowest = decided()
             .map(|r| r.temperature_k)
@@ -453,6 +478,39 @@ mod tests {
         for r in s.runs.iter().filter(|r| r.verdict == Verdict::Failed) {
             assert!(r.temperature_k > 840.0);
         }
+    }
+
+    #[test]
+    fn a_first_batch_that_only_fails_is_followed_downwards() {
+        // Runs above 900 K fail and Tc = 850 K; the given bracket [920, 980] fails at both
+        // ends. The search steps down from 920 K (895, 870: GO), then (820: NO GO), and
+        // narrows to ±0.5 K (seen with an activation energy 10 % below the default).
+        let params = SearchParams {
+            lo: Some(920.0),
+            hi: Some(980.0),
+            jobs: 2,
+            ..SearchParams::default()
+        };
+        let s = run(params, failing(850.0, 900.0, (0.0, 0.0))).unwrap();
+        assert!((s.tc_k - 850.0).abs() <= 0.5, "{s:?}");
+        assert!(s.go_k - s.no_go_k <= 1.0);
+        assert_eq!(
+            s.runs
+                .iter()
+                .filter(|r| r.verdict == Verdict::Failed)
+                .count(),
+            2,
+            "only the two given ends fail: {s:?}"
+        );
+        // Everything fails: an error naming the floor, not a loop.
+        let params = SearchParams {
+            lo: Some(920.0),
+            hi: Some(980.0),
+            jobs: 2,
+            ..SearchParams::default()
+        };
+        let e = run(params, failing(850.0, 0.0, (0.0, 0.0))).unwrap_err();
+        assert!(e.to_string().contains("floor"), "{e}");
     }
 
     #[test]
