@@ -257,39 +257,42 @@ pub fn find_tc(
             run_batch(batch, &mut runs)?;
             continue;
         }
-        let lowest = decided()
+        // No bracket: either there is a GO but no NO GO below the lowest GO (every NO GO
+        // lies above it: expand down from the lowest GO), or everything decided is NO GO
+        // (expand up from the highest NO GO). Failed runs do not count.
+        let lowest_go = decided()
+            .filter(|r| r.verdict == Verdict::Go)
             .map(|r| r.temperature_k)
             .fold(f64::INFINITY, f64::min);
-        let highest = decided()
+        let highest_no_go = decided()
+            .filter(|r| r.verdict == Verdict::NoGo)
             .map(|r| r.temperature_k)
             .fold(f64::NEG_INFINITY, f64::max);
-        // Expand away from what we see: down from the lowest GO if everything is GO,
-        // up from the highest NO GO if everything is NO GO (failed runs do not count).
-        let all_go = decided().all(|r| r.verdict == Verdict::Go);
-        // A failure above the highest NO GO caps the expansion: probe between the two
-        // instead of stepping further up into failing territory.
-        let cap = lowest_failure(&runs, highest, f64::INFINITY);
-        if !all_go && cap.is_finite() {
-            if cap - highest <= 2.0 * params.tol {
+        let down = lowest_go.is_finite();
+        // A failure above the highest NO GO caps the upward expansion: probe between the
+        // two instead of stepping further up into failing territory.
+        let cap = lowest_failure(&runs, highest_no_go, f64::INFINITY);
+        if !down && cap.is_finite() {
+            if cap - highest_no_go <= 2.0 * params.tol {
                 return Err(SearchError::Run {
                     temperature: cap,
                     message: format!(
-                        "no GO found: every run up to {highest} K was NO_GO and the run at \
-                         {cap} K failed numerically"
+                        "no GO found: every run up to {highest_no_go} K was NO_GO and the run \
+                         at {cap} K failed numerically"
                     ),
                 });
             }
-            run_batch(interior_points(highest, cap, params.jobs), &mut runs)?;
+            run_batch(interior_points(highest_no_go, cap, params.jobs), &mut runs)?;
             continue;
         }
         let mut batch = Vec::with_capacity(params.jobs);
         for k in 0..params.jobs {
             let offset = step * f64::powi(2.0, k as i32);
             // Clamp to the limits so that the limit itself is tried once before giving up.
-            let t = if all_go {
-                (lowest - offset).max(params.floor)
+            let t = if down {
+                (lowest_go - offset).max(params.floor)
             } else {
-                (highest + offset).min(params.ceiling)
+                (highest_no_go + offset).min(params.ceiling)
             };
             if batch.contains(&t) || runs.iter().any(|r| r.temperature_k == t) {
                 break;
@@ -297,7 +300,22 @@ pub fn find_tc(
             batch.push(t);
         }
         if batch.is_empty() {
-            let verdict = if all_go { Verdict::Go } else { Verdict::NoGo };
+            let (lowest, highest) = if down {
+                (
+                    lowest_go,
+                    decided()
+                        .map(|r| r.temperature_k)
+                        .fold(f64::NEG_INFINITY, f64::max),
+                )
+            } else {
+                (
+                    decided()
+                        .map(|r| r.temperature_k)
+                        .fold(f64::INFINITY, f64::min),
+                    highest_no_go,
+                )
+            };
+            let verdict = if down { Verdict::Go } else { Verdict::NoGo };
             return Err(SearchError::NoBracket {
                 lowest,
                 highest,
@@ -511,6 +529,53 @@ mod tests {
         };
         let e = run(params, failing(850.0, 0.0, (0.0, 0.0))).unwrap_err();
         assert!(e.to_string().contains("floor"), "{e}");
+    }
+
+    #[test]
+    fn a_go_below_every_no_go_expands_downwards() {
+        // GO in 650–720 K and 850–890 K, NO GO below 650 and in 720–850 K, FAILED above
+        // 890 K (the shape seen with an activation energy 10 % below the default: GO at
+        // 870 and 670 K, NO GO at 770 K). From [920, 980] (both FAILED) the search steps
+        // down (895 FAILED, 870 GO), then from the lowest GO (770 NO GO, 670 GO), then
+        // from 670 K until a NO GO lies below the lowest GO, and reports the lowest
+        // transition with the anomaly.
+        let eval = |temps: &[f64]| -> Result<Vec<RunRecord>, SearchError> {
+            Ok(temps
+                .iter()
+                .map(|&t| {
+                    let verdict = if t > 890.0 {
+                        Verdict::Failed
+                    } else if (650.0..720.0).contains(&t) || t >= 850.0 {
+                        Verdict::Go
+                    } else {
+                        Verdict::NoGo
+                    };
+                    RunRecord {
+                        temperature_k: t,
+                        verdict,
+                        ignition_time_s: (verdict == Verdict::Go).then_some(1e-3),
+                        wall_time_s: 0.0,
+                        cached: false,
+                        failure: (verdict == Verdict::Failed).then(|| "synthetic".into()),
+                    }
+                })
+                .collect())
+        };
+        let params = SearchParams {
+            lo: Some(920.0),
+            hi: Some(980.0),
+            jobs: 2,
+            ..SearchParams::default()
+        };
+        let s = run(params, eval).unwrap();
+        assert!((s.tc_k - 650.0).abs() <= 0.5, "{s:?}");
+        assert!(
+            s.anomalies
+                .iter()
+                .any(|a| a.go_at_k < 720.0 && a.no_go_at_k > 720.0),
+            "the GO below the NO GO band must be reported: {:?}",
+            s.anomalies
+        );
     }
 
     #[test]
