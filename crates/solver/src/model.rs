@@ -1937,14 +1937,17 @@ impl Model {
                 let px = mg * self.gas.velocity_x[c] + dpx;
                 let py = mg * self.gas.velocity_y[c] + dpy;
                 let mg1 = mg + dm;
-                if mg1 > MASS_FLOOR * self.grid.cell_volume() {
+                let t1 = m.gas_temperature(h / mg1);
+                if mg1 > MASS_FLOOR * self.grid.cell_volume() && t1 > 0.0 {
                     self.gas.mass[c] = mg1;
-                    self.gas.temperature[c] = m.gas_temperature(h / mg1);
+                    self.gas.temperature[c] = t1;
                     self.gas.velocity_x[c] = px / mg1;
                     self.gas.velocity_y[c] = py / mg1;
                 } else if mg1 > 0.0 {
-                    // A vanishing gas (below the mass floor) cannot hold the rounding
-                    // difference: it takes the solid's state, as in `commit_gas`.
+                    // A vanishing gas (below the mass floor, or so little above it that
+                    // the difference would leave it below 0 K: a corner cell's 3.4e-20
+                    // kg/m at −5.4 K once) cannot hold the rounding difference: it takes
+                    // the solid's state, as in `commit_gas`.
                     self.gas.mass[c] = mg1;
                     self.gas.temperature[c] = self.w.ts_new[c];
                 }
