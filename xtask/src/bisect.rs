@@ -438,21 +438,31 @@ fn anomalies(runs: &[RunRecord]) -> Vec<Anomaly> {
 mod tests {
     use super::*;
 
-    /// A synthetic verdict: GO at and above `tc`.
-    fn threshold(tc: f64) -> impl FnMut(&[f64]) -> Result<Vec<RunRecord>, SearchError> {
+    /// A synthetic evaluator: the verdict of each temperature from `rule`.
+    fn by_rule(
+        rule: impl Fn(f64) -> Verdict,
+    ) -> impl FnMut(&[f64]) -> Result<Vec<RunRecord>, SearchError> {
         move |temps: &[f64]| {
             Ok(temps
                 .iter()
-                .map(|&t| RunRecord {
-                    temperature_k: t,
-                    verdict: if t >= tc { Verdict::Go } else { Verdict::NoGo },
-                    ignition_time_s: (t >= tc).then_some(1e-3),
-                    wall_time_s: 0.0,
-                    cached: false,
-                    failure: None,
+                .map(|&t| {
+                    let verdict = rule(t);
+                    RunRecord {
+                        temperature_k: t,
+                        verdict,
+                        ignition_time_s: (verdict == Verdict::Go).then_some(1e-3),
+                        wall_time_s: 0.0,
+                        cached: false,
+                        failure: (verdict == Verdict::Failed).then(|| "synthetic failure".into()),
+                    }
                 })
                 .collect())
         }
+    }
+
+    /// A synthetic verdict: GO at and above `tc`.
+    fn threshold(tc: f64) -> impl FnMut(&[f64]) -> Result<Vec<RunRecord>, SearchError> {
+        by_rule(move |t| if t >= tc { Verdict::Go } else { Verdict::NoGo })
     }
 
     fn run(params: SearchParams, mut eval: impl Evaluator) -> Result<Study, SearchError> {
@@ -465,19 +475,15 @@ mod tests {
         fail_above: f64,
         fail_band: (f64, f64),
     ) -> impl FnMut(&[f64]) -> Result<Vec<RunRecord>, SearchError> {
-        let mut inner = threshold(tc);
-        move |temps: &[f64]| {
-            let mut recs = inner(temps)?;
-            for r in &mut recs {
-                let t = r.temperature_k;
-                if t > fail_above || (t > fail_band.0 && t < fail_band.1) {
-                    r.verdict = Verdict::Failed;
-                    r.ignition_time_s = None;
-                    r.failure = Some("synthetic failure".into());
-                }
+        by_rule(move |t| {
+            if t > fail_above || (t > fail_band.0 && t < fail_band.1) {
+                Verdict::Failed
+            } else if t >= tc {
+                Verdict::Go
+            } else {
+                Verdict::NoGo
             }
-            Ok(recs)
-        }
+        })
     }
 
     #[test]
@@ -539,28 +545,15 @@ mod tests {
         // down (895 FAILED, 870 GO), then from the lowest GO (770 NO GO, 670 GO), then
         // from 670 K until a NO GO lies below the lowest GO, and reports the lowest
         // transition with the anomaly.
-        let eval = |temps: &[f64]| -> Result<Vec<RunRecord>, SearchError> {
-            Ok(temps
-                .iter()
-                .map(|&t| {
-                    let verdict = if t > 890.0 {
-                        Verdict::Failed
-                    } else if (650.0..720.0).contains(&t) || t >= 850.0 {
-                        Verdict::Go
-                    } else {
-                        Verdict::NoGo
-                    };
-                    RunRecord {
-                        temperature_k: t,
-                        verdict,
-                        ignition_time_s: (verdict == Verdict::Go).then_some(1e-3),
-                        wall_time_s: 0.0,
-                        cached: false,
-                        failure: (verdict == Verdict::Failed).then(|| "synthetic".into()),
-                    }
-                })
-                .collect())
-        };
+        let eval = by_rule(|t| {
+            if t > 890.0 {
+                Verdict::Failed
+            } else if (650.0..720.0).contains(&t) || t >= 850.0 {
+                Verdict::Go
+            } else {
+                Verdict::NoGo
+            }
+        });
         let params = SearchParams {
             lo: Some(920.0),
             hi: Some(980.0),

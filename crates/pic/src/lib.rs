@@ -88,4 +88,4 @@ pub use params::{PicError, SolidParams, TransferParams};
 pub use particles::{CellSeed, Columns, ColumnsMut, Particles, Totals, COLUMN_NAMES, N_COLUMNS};
 pub use scatter::CHUNK;
 pub use shape::{Bilinear, ShapeFunction, Stencil};
-pub use transfer::{CellFields, CellSums, G2pInfo, NodeFields, NodeUpdate, Transfer};
+pub use transfer::{node_share, CellFields, CellSums, G2pInfo, NodeFields, NodeUpdate, Transfer};

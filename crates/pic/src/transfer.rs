@@ -207,6 +207,14 @@ impl Transfer<Bilinear, 2> {
     }
 }
 
+/// The share `w_nc` of node `(ni, nj)` that each cell around it receives in
+/// [`Transfer::nodes_to_cells`]: 1 / (number of cells at the node) on an `nx × ny` grid.
+#[inline]
+pub fn node_share(ni: usize, nj: usize, nx: usize, ny: usize) -> f64 {
+    let share = |i: usize, n: usize| if i == 0 || i == n { 1.0 } else { 0.5 };
+    share(ni, nx) * share(nj, ny)
+}
+
 impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
     /// The workspace for shape function `shape`.
     ///
@@ -377,7 +385,6 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
             "node_delta must be a node field"
         );
         let (nx, ny) = (grid.nx(), grid.ny());
-        let share = |i: usize, n: usize| if i == 0 || i == n { 1.0 } else { 0.5 };
         node_delta.fill(0.0);
         for j in 0..ny {
             for i in 0..nx {
@@ -388,7 +395,7 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
                 }
                 for (k, nd) in grid.cell_nodes(c).into_iter().enumerate() {
                     let (ni, nj) = (i + (k & 1), j + (k >> 1));
-                    node_delta[nd] += share(ni, nx) * share(nj, ny) * d;
+                    node_delta[nd] += node_share(ni, nj, nx, ny) * d;
                 }
             }
         }
@@ -435,7 +442,6 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
             "CellFields of another grid"
         );
         let (nx, ny) = (grid.nx(), grid.ny());
-        let share = |i: usize, n: usize| if i == 0 || i == n { 1.0 } else { 0.5 };
         (
             cells.mass.as_mut_slice().par_chunks_mut(nx),
             cells.momentum_x.as_mut_slice().par_chunks_mut(nx),
@@ -454,8 +460,7 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
                     let mut acc = [0.0; 5];
                     for (k, nd) in grid.cell_nodes(c).into_iter().enumerate() {
                         let (ni, nj) = (i + (k & 1), j + (k >> 1));
-                        // 1 / (number of cells sharing the node).
-                        let w = share(ni, nx) * share(nj, ny);
+                        let w = node_share(ni, nj, nx, ny);
                         let mass = nodes.mass[nd];
                         acc[0] += w * mass;
                         acc[1] += w * nodes.momentum_x[nd];

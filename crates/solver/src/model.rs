@@ -1937,8 +1937,11 @@ impl Model {
                 let px = mg * self.gas.velocity_x[c] + dpx;
                 let py = mg * self.gas.velocity_y[c] + dpy;
                 let mg1 = mg + dm;
-                let t1 = m.gas_temperature(h / mg1);
-                if mg1 > MASS_FLOOR * self.grid.cell_volume() && t1 > 0.0 {
+                // The temperature the gas would take, if it can hold the difference.
+                let held = (mg1 > MASS_FLOOR * self.grid.cell_volume())
+                    .then(|| m.gas_temperature(h / mg1))
+                    .filter(|&t| t > 0.0);
+                if let Some(t1) = held {
                     self.gas.mass[c] = mg1;
                     self.gas.temperature[c] = t1;
                     self.gas.velocity_x[c] = px / mg1;

@@ -17,8 +17,8 @@
 use ignis_grid::{Boundaries, Grid, Side};
 use ignis_laws::Material;
 use ignis_pic::{
-    BurnRate, CellFields, CellSums, NodeFields, NodeUpdate, Particles, SolidParams, Transfer,
-    TransferParams,
+    node_share, BurnRate, CellFields, CellSums, NodeFields, NodeUpdate, Particles, SolidParams,
+    Transfer, TransferParams,
 };
 
 use crate::params::SetupError;
@@ -213,13 +213,12 @@ impl SolidPhase {
             }
         }
         let (nx, ny) = (grid.nx(), grid.ny());
-        let share = |i: usize, n: usize| if i == 0 || i == n { 1.0 } else { 0.5 };
         for j in 0..ny {
             for i in 0..nx {
                 let c = grid.cell(i, j);
                 let (mut px, mut py) = (0.0, 0.0);
                 for (k, nd) in grid.cell_nodes(c).into_iter().enumerate() {
-                    let w = share(i + (k & 1), nx) * share(j + (k >> 1), ny);
+                    let w = node_share(i + (k & 1), j + (k >> 1), nx, ny);
                     px += w * self.nodes.mass[nd] * self.nvx[nd];
                     py += w * self.nodes.mass[nd] * self.nvy[nd];
                 }
@@ -279,7 +278,6 @@ impl SolidPhase {
             };
         }
         let (nx, ny) = (grid.nx(), grid.ny());
-        let share = |i: usize, n: usize| if i == 0 || i == n { 1.0 } else { 0.5 };
         for n in 0..grid.n_nodes() {
             let (i, j) = grid.node_ij(n);
             let (mut dux, mut duy) = (0.0, 0.0);
@@ -293,7 +291,7 @@ impl SolidPhase {
                 if ci < nx && cj < ny {
                     let c = grid.cell(ci, cj);
                     if ms_old[c] > 0.0 {
-                        let w = share(i, nx) * share(j, ny);
+                        let w = node_share(i, j, nx, ny);
                         dux += w * (usx_new[c] - self.cvx[c]);
                         duy += w * (usy_new[c] - self.cvy[c]);
                     }

@@ -27,51 +27,57 @@ use ignis_grid::{Boundaries, BoundaryCondition, Grid};
 use ignis_pic::{CellSeed, Particles};
 use ignis_solver::{GasState, Model, Params, ReactionModel};
 
-#[test]
-fn smooth_solid_in_a_cell_without_particles_keeps_the_particles_temperature() {
+const N: usize = 5;
+const P: f64 = 50.33e6;
+const T0: f64 = 300.0;
+const T_HOT: f64 = 1500.0;
+const THETA_S: f64 = 0.95;
+
+/// The 5 × 5 box of both tests: 300 K solid (θs = 0.95, 2 × 2 particles per cell) in every
+/// cell but the centre, which has no particles; the centre's gas at 1500 K fills what the
+/// smooth solid leaves of it. Returns the model and the centre cell.
+fn centre_without_particles(b: Boundaries, params: Params) -> (Model, usize) {
     let m = material();
-    let n = 5;
-    let grid = Grid::new(n, n, 5e-3, 5e-3, [0.0, 0.0]).unwrap();
-    let (p, t0, t_hot, theta_s) = (50.33e6, 300.0, 1500.0, 0.95);
-    let centre = grid.cell(2, 2);
-    let rho_s = m.solid_density(p, t0);
+    let grid = Grid::new(N, N, 5e-3, 5e-3, [0.0, 0.0]).unwrap();
+    let centre = grid.cell(N / 2, N / 2);
+    let rho_s = m.solid_density(P, T0);
+    let v = grid.cell_volume();
     let seed = || {
         Particles::seed(&grid, 2, |c| {
             (c != centre).then_some(CellSeed {
                 density: rho_s,
-                solid_fraction: theta_s,
-                temperature: t0,
+                solid_fraction: THETA_S,
+                temperature: T0,
                 velocity: [0.0; 2],
             })
         })
         .unwrap()
     };
-    let params = Params {
-        reaction: ReactionModel::Inert,
-        ..Params::default()
-    };
-    let v = grid.cell_volume();
+    let gas0 = GasState::uniform(&grid, &m, 1.0 - THETA_S, P, T0, [0.0; 2]);
     // The smooth solid mass the centre receives from its neighbours (a first model, only
-    // to read it), then gas filling the rest of the centre at t_hot.
-    let probe = Model::new(
-        grid,
-        pressure_box(p, t0),
-        m,
-        params,
-        GasState::uniform(&grid, &m, 1.0 - theta_s, p, t0, [0.0; 2]),
-        seed(),
-    )
-    .unwrap();
+    // to read it), then gas filling the rest of the centre at T_HOT.
+    let probe = Model::new(grid, b.clone(), m, params, gas0.clone(), seed()).unwrap();
     let ms_centre = probe.cells().solid_mass[centre];
     assert!(
         ms_centre > 0.1 * rho_s * v,
         "the centre should receive smooth solid from its neighbours: {ms_centre:e} kg"
     );
-    let mut gas = GasState::uniform(&grid, &m, 1.0 - theta_s, p, t0, [0.0; 2]);
-    let theta_g_centre = 1.0 - ms_centre / (rho_s * v);
-    gas.temperature[centre] = t_hot;
-    gas.mass[centre] = m.gas_density(p, t_hot) * theta_g_centre * v;
-    let mut model = Model::new(grid, pressure_box(p, t0), m, params, gas, seed()).unwrap();
+    let mut gas = gas0;
+    gas.temperature[centre] = T_HOT;
+    gas.mass[centre] = m.gas_density(P, T_HOT) * (1.0 - ms_centre / (rho_s * v)) * v;
+    (Model::new(grid, b, m, params, gas, seed()).unwrap(), centre)
+}
+
+#[test]
+fn smooth_solid_in_a_cell_without_particles_keeps_the_particles_temperature() {
+    let m = material();
+    let (t0, t_hot) = (T0, T_HOT);
+    let params = Params {
+        reaction: ReactionModel::Inert,
+        ..Params::default()
+    };
+    let (mut model, centre) = centre_without_particles(pressure_box(P, T0), params);
+    let v = model.grid().cell_volume();
     let mut dt = 1e-8;
     for _ in 0..5 {
         dt = model.step(dt).unwrap().dt_next;
@@ -107,53 +113,14 @@ fn smooth_solid_in_a_cell_without_particles_keeps_the_particles_temperature() {
 /// stays hot (no exchange partner).
 #[test]
 fn smooth_solid_exchange_cools_the_gas_and_conserves_energy() {
-    let m = material();
-    let n = 5;
-    let grid = Grid::new(n, n, 5e-3, 5e-3, [0.0, 0.0]).unwrap();
-    let (p, t0, t_hot, theta_s) = (50.33e6, 300.0, 1500.0, 0.95);
-    let centre = grid.cell(2, 2);
-    let rho_s = m.solid_density(p, t0);
-    let v = grid.cell_volume();
-    let seed = || {
-        Particles::seed(&grid, 2, |c| {
-            (c != centre).then_some(CellSeed {
-                density: rho_s,
-                solid_fraction: theta_s,
-                temperature: t0,
-                velocity: [0.0; 2],
-            })
-        })
-        .unwrap()
-    };
     let run = |smooth: bool| {
         let params = Params {
             reaction: ReactionModel::Inert,
             smooth_solid_exchange: smooth,
             ..Params::default()
         };
-        let gas0 = GasState::uniform(&grid, &m, 1.0 - theta_s, p, t0, [0.0; 2]);
-        let probe = Model::new(
-            grid,
-            Boundaries::all(BoundaryCondition::Wall),
-            m,
-            params,
-            gas0.clone(),
-            seed(),
-        )
-        .unwrap();
-        let ms_centre = probe.cells().solid_mass[centre];
-        let mut gas = gas0;
-        gas.temperature[centre] = t_hot;
-        gas.mass[centre] = m.gas_density(p, t_hot) * (1.0 - ms_centre / (rho_s * v)) * v;
-        let mut model = Model::new(
-            grid,
-            Boundaries::all(BoundaryCondition::Wall),
-            m,
-            params,
-            gas,
-            seed(),
-        )
-        .unwrap();
+        let (mut model, centre) =
+            centre_without_particles(Boundaries::all(BoundaryCondition::Wall), params);
         let h0 = model.budgets().enthalpy;
         let mut dt = 1e-8;
         while model.time() < 2e-6 {
@@ -172,6 +139,7 @@ fn smooth_solid_exchange_cools_the_gas_and_conserves_energy() {
             b.energy_imbalance().abs() / h0,
         )
     };
+    let (t0, t_hot) = (T0, T_HOT);
     let (d_off, tp_off, e_off) = run(false);
     let (d_on, tp_on, e_on) = run(true);
     eprintln!("Tg - Ts in the centre after 2 µs: {d_off} K (off), {d_on} K (on)");
