@@ -443,7 +443,7 @@ fn initial_dt(case: &Case, model: &Model) -> f64 {
             cl_max = cl_max.max(
                 model
                     .material()
-                    .solid_longitudinal_wave_speed(cells.density_solid[c]),
+                    .solid_deviatoric_wave_speed(cells.density_solid[c]),
             );
         }
     }

@@ -6,7 +6,9 @@
 //! that left it at −5.45 K: a negative gas density, a negative viscous Δt. A gas that
 //! cannot hold the difference now takes the solid's state, as one below the floor did
 //! already. The run must get past the old failure time without a numerical failure (it
-//! ignites: GO at ~0.8 ms in a release build of the fixed code).
+//! ignites: GO at ~0.8 ms in a release build of the fixed code). Checked again after the
+//! elastic limit moved to the deviatoric wave speed (fifth session, Δt ~2× larger): without
+//! the fix the run still fails the same way, at 7.684e-4 s.
 
 use std::path::Path;
 

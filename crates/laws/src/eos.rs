@@ -60,10 +60,24 @@ impl Material {
 
     /// Solid longitudinal (P-wave) elastic speed `c_L = √((B + 4G/3) / ρs)`, m/s, for a
     /// solid density `rho_s` in kg/m³ (MODEL.md §7; B and G from `Es`, `ν`).
-    /// PBX 9501 at 1838.06 kg/m³: ≈ 2959 m/s. Used by the elastic CFL limit.
+    /// PBX 9501 at 1838.06 kg/m³: ≈ 2959 m/s (the physical P-wave speed; the solver's
+    /// elastic CFL uses [`Material::solid_deviatoric_wave_speed`]).
     #[inline]
     pub fn solid_longitudinal_wave_speed(&self, rho_s: f64) -> f64 {
         ((self.bulk_modulus() + 4.0 / 3.0 * self.shear_modulus()) / rho_s).sqrt()
+    }
+
+    /// Speed of the waves carried by the particles' explicit deviatoric stress (22) alone,
+    /// `c_G = √(G / ρs)`, m/s, for a solid density `rho_s` in kg/m³.
+    ///
+    /// With the 2-D deviator of (7) (`ε̇ − ½ tr ε̇ I₂`) the acoustic tensor of (22) is
+    /// `G δik` in every direction, so longitudinal and shear waves of that stress both
+    /// travel at `c_G`; the bulk stiffness B of the solid enters only through the pressure
+    /// and the EOS (11), which the solver treats implicitly. PBX 9501 at 1838.06 kg/m³:
+    /// ≈ 1384 m/s. Used by the elastic CFL limit.
+    #[inline]
+    pub fn solid_deviatoric_wave_speed(&self, rho_s: f64) -> f64 {
+        (self.shear_modulus() / rho_s).sqrt()
     }
 }
 

@@ -37,6 +37,9 @@ fn derived_check_values_of_model_section_7() {
     let c = M.solid_longitudinal_wave_speed(rho_s);
     assert!((c - 2959.0).abs() < 0.5, "c_L = {c}");
     assert!(c < 3000.0, "paper: less than 3 km/s");
+    // √(3.5202e9 / 1838.06) = 1383.9 m/s.
+    let cg = M.solid_deviatoric_wave_speed(rho_s);
+    assert!((cg - 1383.9).abs() < 0.05, "c_G = {cg}");
 }
 
 #[test]

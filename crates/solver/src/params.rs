@@ -75,8 +75,9 @@ pub struct Params {
     pub solid_fixed: bool,
     /// Include the interphase heat exchange (18). Default true (false only for tests).
     pub heat_exchange: bool,
-    /// Elastic CFL number: `Δt ≤ cfl_elastic · min(Δx, Δy) / (c_L + |us|)`.
-    /// Default 0.4.
+    /// Elastic CFL number: `Δt ≤ cfl_elastic · min(Δx, Δy) / (c_G + |u|max)` with
+    /// `c_G = √(G/ρs)` the speed of the waves of the particles' explicit deviatoric stress
+    /// (the solid's bulk stiffness is implicit, through the pressure equation). Default 0.4.
     pub cfl_elastic: f64,
     /// Advective CFL number: `Δt ≤ cfl_advective · min(Δx, Δy) / max |u|`. Default 0.5.
     pub cfl_advective: f64,
@@ -229,7 +230,7 @@ impl Params {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DtLimit {
-    /// Solid elastic CFL `Δx/(c_L + |us|)`.
+    /// Solid elastic CFL `Δx/(c_G + |u|)`, `c_G = √(G/ρs)`.
     ElasticCfl,
     /// Advective CFL `Δx/|u|`.
     AdvectiveCfl,

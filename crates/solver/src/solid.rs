@@ -431,7 +431,8 @@ impl SolidPhase {
         }
     }
 
-    /// Largest longitudinal wave speed over the cells holding solid, m/s.
+    /// Largest wave speed of the explicit deviatoric stress, `√(G/ρs)`, over the cells
+    /// holding solid, m/s (the bulk stiffness is implicit, in the pressure equation).
     pub(crate) fn max_wave_speed(&self, m: &Material, rho_s: &[f64]) -> Option<f64> {
         if self.is_empty() {
             return None;
@@ -439,7 +440,7 @@ impl SolidPhase {
         let mut best: Option<f64> = None;
         for (c, &r) in rho_s.iter().enumerate() {
             if self.cells.mass[c] > 0.0 {
-                let cl = m.solid_longitudinal_wave_speed(r);
+                let cl = m.solid_deviatoric_wave_speed(r);
                 best = Some(best.map_or(cl, |b: f64| b.max(cl)));
             }
         }
