@@ -4,18 +4,37 @@
 //!
 //! `cargo bench -p ignis-solver --bench step`; set `IGNIS_STAGES=1` to also print the
 //! share of each stage (from the solver's own stage timers).
+//!
+//! Fixed workload: every sample restarts from the same checkpoint (taken after the 10
+//! warm-up steps) and times the same `STEPS_PER_SAMPLE` steps at the same Δt, so the
+//! figure does not depend on how many iterations criterion runs (until the sixth session
+//! each iteration advanced one model further into its heated state: 458 µs with a 3 s
+//! measurement, 558 µs with 10 s at 21²). Criterion reports the time of the whole batch;
+//! the per-step time is that divided by `STEPS_PER_SAMPLE`.
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion};
 use ignis_grid::{Boundaries, BoundaryCondition, Grid};
 use ignis_laws::PBX9501;
 use ignis_pic::{CellSeed, Particles};
 use ignis_solver::pressure::PressureSystem;
 use ignis_solver::{GasState, LinearSolver, Model, Params, ReactionModel};
 
-fn model(n: usize, params: Params) -> (Model, f64) {
-    let m = PBX9501;
+/// Steps timed per criterion iteration of `step/` (from the same checkpoint every time).
+const STEPS_PER_SAMPLE: usize = 20;
+
+fn setup(n: usize) -> (Grid, Boundaries) {
     let l = 0.0254;
     let grid = Grid::new(n, n, l, l, [0.0, 0.0]).unwrap();
+    let b = Boundaries::all(BoundaryCondition::Pressure {
+        pressure: 50.33e6,
+        temperature: 300.0,
+    });
+    (grid, b)
+}
+
+fn model(n: usize, params: Params) -> (Model, f64) {
+    let m = PBX9501;
+    let (grid, b) = setup(n);
     let (p, t, theta_g) = (50.33e6, 300.0, 0.05);
     let rho_s = m.solid_density(p, t);
     let particles = Particles::seed(&grid, 2, |_| {
@@ -28,10 +47,6 @@ fn model(n: usize, params: Params) -> (Model, f64) {
     })
     .unwrap();
     let gas = GasState::uniform(&grid, &m, theta_g, p, t, [0.0; 2]);
-    let b = Boundaries::all(BoundaryCondition::Pressure {
-        pressure: p,
-        temperature: t,
-    });
     let mut model = Model::new(grid, b, m, params, gas, particles).unwrap();
     // A heated centre cell so that exchange and reaction do real work (1e11 W/m³: ~25 K
     // over a whole benchmark, a steady load; a 5e12 source left on burns the cell out and
@@ -39,11 +54,13 @@ fn model(n: usize, params: Params) -> (Model, f64) {
     let mut q = vec![0.0; grid.n_cells()];
     q[grid.cell(n / 2, n / 2)] = 1e11;
     model.set_heat_sources(&q, &q);
-    // Follow the model's own Δt control for a few steps (elastic CFL, or the solid
-    // viscous limit on the finest grid), then bench at that Δt.
-    let mut dt = 0.4 * grid.dx() / 2960.0;
+    // Follow the model's own Δt control for a few steps (the elastic CFL on the
+    // deviatoric wave speed, or the solid viscous limit), then bench at that Δt. (Until the
+    // sixth session this started from the P-wave CFL, 0.4 Δx/2960 m/s, and only let Δt
+    // fall, so the bench kept the old, 2.1× smaller Δt after the fifth session's rule.)
+    let mut dt = 0.4 * grid.dx() / m.solid_deviatoric_wave_speed(rho_s);
     for _ in 0..10 {
-        dt = dt.min(model.step(dt).unwrap().dt_next);
+        dt = model.step(dt).unwrap().dt_next;
     }
     (model, dt)
 }
@@ -111,11 +128,27 @@ fn bench_step(c: &mut Criterion) {
     let mut g = c.benchmark_group("step");
     g.sample_size(10);
     for n in [21usize, 84, 336] {
-        let (mut m, dt) = model(n, Params::default());
+        let (m, dt) = model(n, Params::default());
+        let checkpoint = m.checkpoint();
+        let restart = || {
+            let (grid, b) = setup(n);
+            Model::from_checkpoint(grid, b, PBX9501, Params::default(), checkpoint.clone()).unwrap()
+        };
         g.bench_with_input(
-            BenchmarkId::from_parameter(format!("{n}x{n}")),
+            BenchmarkId::from_parameter(format!("{n}x{n}, {STEPS_PER_SAMPLE} steps")),
             &n,
-            |b, _| b.iter(|| m.step(dt).unwrap()),
+            |b, _| {
+                b.iter_batched(
+                    restart,
+                    |mut m| {
+                        for _ in 0..STEPS_PER_SAMPLE {
+                            m.step(dt).unwrap();
+                        }
+                        m
+                    },
+                    BatchSize::PerIteration,
+                )
+            },
         );
     }
     g.finish();

@@ -38,13 +38,15 @@ fn main() {
     let mut q = vec![0.0; grid.n_cells()];
     q[grid.cell(n / 2, n / 2)] = 1e11;
     model.set_heat_sources(&q, &q);
-    let mut dt = 0.4 * grid.dx() / 2960.0;
+    // The model's own Δt control from the elastic CFL on the deviatoric wave speed (until
+    // the sixth session: from 0.4 Δx/2960 m/s, only ever decreasing, i.e. the old Δt).
+    let mut dt = 0.4 * grid.dx() / m.solid_deviatoric_wave_speed(rho_s);
     let (mut outer, mut lin) = (0, 0);
     for _ in 0..steps {
         let info = model.step(dt).unwrap();
         outer += info.outer_iterations;
         lin += info.linear_iterations;
-        dt = dt.min(info.dt_next);
+        dt = info.dt_next;
     }
     let g = model.gas();
     let sum = |v: &[f64]| v.iter().sum::<f64>();
