@@ -21,13 +21,16 @@ use ignis_solver::{GasState, LinearSolver, Model, Params, ReactionModel};
 
 /// Steps timed per criterion iteration of `step/` (from the same checkpoint every time).
 const STEPS_PER_SAMPLE: usize = 20;
+/// The box's pressure (Pa) and temperature (K), inside and on its pressure sides.
+const P0: f64 = 50.33e6;
+const T0: f64 = 300.0;
 
 fn setup(n: usize) -> (Grid, Boundaries) {
     let l = 0.0254;
     let grid = Grid::new(n, n, l, l, [0.0, 0.0]).unwrap();
     let b = Boundaries::all(BoundaryCondition::Pressure {
-        pressure: 50.33e6,
-        temperature: 300.0,
+        pressure: P0,
+        temperature: T0,
     });
     (grid, b)
 }
@@ -35,7 +38,7 @@ fn setup(n: usize) -> (Grid, Boundaries) {
 fn model(n: usize, params: Params) -> (Model, f64) {
     let m = PBX9501;
     let (grid, b) = setup(n);
-    let (p, t, theta_g) = (50.33e6, 300.0, 0.05);
+    let (p, t, theta_g) = (P0, T0, 0.05);
     let rho_s = m.solid_density(p, t);
     let particles = Particles::seed(&grid, 2, |_| {
         Some(CellSeed {

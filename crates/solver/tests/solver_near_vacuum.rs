@@ -50,8 +50,8 @@ impl DoubleRarefaction {
         } else if xi <= tail {
             rho_star
         } else {
-            // Right-facing rarefaction: c = (γ−1)/(γ+1) (ξ − u0) + 2/(γ+1) c0 ... written
-            // through the Riemann invariant u − 2c/(γ−1) = U − 2c0/(γ−1) and ξ = u + c.
+            // Inside the right-facing fan: ξ = u + c and the Riemann invariant
+            // u − 2c/(γ−1) = U − 2c0/(γ−1) give c = (2c0 − (γ−1)U + (γ−1)ξ)/(γ+1).
             let c = (2.0 * c0 - (g - 1.0) * self.u + (g - 1.0) * xi) / (g + 1.0);
             self.rho0 * (c / c0).powf(2.0 / (g - 1.0))
         }
