@@ -1766,17 +1766,22 @@ impl Model {
                 })?;
             lin_iters += info.iterations;
             direct = info.direct;
-            // Damped Newton: no cell may lose more than half its pressure in one
-            // iteration (the linearised EOS can overshoot into p < 0 for large Δt).
-            let mut alpha = 1.0f64;
+            // Newton update, kept positive cell by cell: where the linearised step
+            // would take a cell below half its pressure (a gas expanding into the space
+            // the solid left, where the volume Mg/ρg ∝ 1/p makes the linearisation in p
+            // overshoot into p < 0), that cell takes the Newton step in 1/p instead,
+            // p' = p²/(p − δp) ∈ (0, 2p/3), which is exact for a cell of gas alone.
+            // Every other cell takes the full step. (A common damping factor for the
+            // whole grid, used before, let one near-vacuum cell that needs many halvings
+            // hold back every other cell: a compacted corner cell then did not converge in
+            // 30 iterations at any Δt, docs/numerics.md.)
             for c in 0..self.grid.n_cells() {
-                let d = self.w.rhs[c];
-                if d < 0.0 {
-                    alpha = alpha.min(0.5 * self.w.p[c] / -d);
-                }
-            }
-            for c in 0..self.grid.n_cells() {
-                let p = self.w.p[c] + alpha * self.w.rhs[c];
+                let (p0, d) = (self.w.p[c], self.w.rhs[c]);
+                let p = if d < -0.5 * p0 {
+                    p0 * p0 / (p0 - d)
+                } else {
+                    p0 + d
+                };
                 if !(p > 0.0 && p.is_finite()) {
                     return Err(StepError::OutOfRange {
                         time: self.time,
@@ -1832,6 +1837,8 @@ impl Model {
         let w = &mut self.w;
         let mut max_dp = 0.0f64;
         let max_dt = w.max_dtemp;
+        let p_floor = self.params.pressure_change_floor
+            * self.gas.pressure.iter().fold(0.0f64, |a, &p| a.max(p));
         let mut work_total = 0.0;
         let mut diss_total = 0.0;
         let mut dheat_total = 0.0;
@@ -1852,7 +1859,7 @@ impl Model {
                 0.0
             };
             if w.theta_g0[c].min(theta_g1) >= VANISHING_FRACTION {
-                let dp = ((p - p0) / p0).abs();
+                let dp = ((p - p0) / p0.max(p_floor)).abs();
                 if dp > max_dp {
                     max_dp = dp;
                     w.dp_cell = c;

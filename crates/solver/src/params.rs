@@ -92,6 +92,13 @@ pub struct Params {
     pub max_temperature_change: f64,
     /// Largest relative pressure change per step. Default 0.2.
     pub max_pressure_change: f64,
+    /// Pressure scale below which a cell's pressure change counts as absolute, as a
+    /// fraction of the highest pressure in the domain at the start of the step: the
+    /// pressure-change limit uses `|Δp| / max(p, pressure_change_floor · p_max)`. A
+    /// near-vacuum cell (a cavity opening in the solid, a jet leaving a corner) may
+    /// change its pressure by orders of magnitude in a step without anything else in the
+    /// step being inaccurate. Default 1e-3; 0 restores the purely relative rule.
+    pub pressure_change_floor: f64,
     /// Largest growth factor of the recommended Δt from one step to the next.
     /// Default 1.2.
     pub max_dt_growth: f64,
@@ -122,6 +129,7 @@ impl Default for Params {
             max_burn_fraction: 0.05,
             max_temperature_change: 0.5,
             max_pressure_change: 0.2,
+            pressure_change_floor: 1e-3,
             max_dt_growth: 1.2,
             stage_timers: false,
         }
@@ -133,7 +141,7 @@ impl Params {
     /// would be valid.
     pub fn validate(&self) -> Result<(), SetupError> {
         let pos = |v: f64| v.is_finite() && v > 0.0;
-        let checks: [(&'static str, f64, bool, &'static str); 11] = [
+        let checks: [(&'static str, f64, bool, &'static str); 12] = [
             (
                 "cg_tolerance",
                 self.cg_tolerance,
@@ -181,6 +189,12 @@ impl Params {
                 self.max_pressure_change,
                 pos(self.max_pressure_change),
                 "> 0",
+            ),
+            (
+                "pressure_change_floor",
+                self.pressure_change_floor,
+                (0.0..1.0).contains(&self.pressure_change_floor),
+                "in [0, 1)",
             ),
             (
                 "max_dt_growth",

@@ -50,7 +50,21 @@ fn limits(theta_g: f64) -> Vec<(DtLimit, Option<usize>, f64)> {
     let mut dt = 1e-8;
     let mut out = Vec::new();
     for _ in 0..40 {
-        let info = model.step(dt).unwrap();
+        // A rejected step is retried with half the Δt, as the driver's run loop does
+        // (with θg = 1e-9 the centre's last gas, θg ~ 1e-11, is squeezed out at the elastic
+        // CFL and a step can overdraw it by round-off of the volume residual).
+        let mut tries = 0;
+        let info = loop {
+            match model.step(dt) {
+                Ok(info) => break info,
+                Err(e) if tries < 10 => {
+                    eprintln!("θg {theta_g}: {e}; retried with Δt/2");
+                    tries += 1;
+                    dt *= 0.5;
+                }
+                Err(e) => panic!("θg {theta_g}: {e}"),
+            }
+        };
         let theta = model.cells().theta_g[info.limit_cell.unwrap_or(centre)];
         out.push((info.limit, info.limit_cell, theta));
         dt = info.dt_next;
