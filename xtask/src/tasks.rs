@@ -238,7 +238,15 @@ pub fn paper(settings: &StudySettings, pictures: bool) -> Result<()> {
         s.push_str(&paper_pictures(
             &reports
                 .iter()
-                .map(|r| (r.0.clone(), r.2.tc_k))
+                .map(|r| {
+                    // The lowest GO of the study and its ignition time.
+                    let t_ig =
+                        r.2.runs
+                            .iter()
+                            .find(|run| run.temperature_k == r.2.go_k)
+                            .and_then(|run| run.ignition_time_s);
+                    (r.0.clone(), r.2.tc_k, r.2.go_k, t_ig)
+                })
                 .collect::<Vec<_>>(),
         )?);
     }
@@ -253,31 +261,45 @@ pub fn paper(settings: &StudySettings, pictures: bool) -> Result<()> {
 }
 
 /// Runs GO cases with pictures at the paper's figure times and copies them to docs/img.
-fn paper_pictures(tcs: &[(String, f64)]) -> Result<String> {
+fn paper_pictures(tcs: &[(String, f64, f64, Option<f64>)]) -> Result<String> {
     let tc = |n: &str| tcs.iter().find(|t| t.0 == n).map(|t| t.1);
     let cases = study::repo_root().join("cases");
     let img = docs().join("img");
     fs::create_dir_all(&img)?;
     let mut s = String::from("\n### Pictures of GO cases\n\n");
-    // Fig. 1: gas volume fraction sequence of the central hot spot just above Tc.
-    let Some(tc1) = tc("hotspot-2pct.ron") else {
+    // Fig. 1: gas volume fraction sequence of the central hot spot just above Tc: the
+    // study's lowest GO (the paper's Fig. 1 is a GO case just above Tc, with its long slow
+    // phase; a run a few kelvin higher ignites at half the time), at the paper's times
+    // and, when the study recorded it, just after the ignition.
+    let Some(&(_, _, t1, t_ig)) = tcs.iter().find(|t| t.0 == "hotspot-2pct.ron") else {
         return Ok(s + "(no Tc for `hotspot-2pct`: no pictures)\n");
     };
-    let t1 = (tc1 + 5.0).round();
-    let fig1_times = [1e-4, 2e-3, 4e-3, 6e-3, 8e-3, 1e-2];
+    let mut fig1_times = vec![1e-4, 2e-3, 4e-3, 6e-3, 8e-3, 1e-2];
+    if let Some(t_ig) = t_ig {
+        // The first 0.05 ms mark after the ignition, if it is not one of the above.
+        let t = ((t_ig / 5e-5).floor() + 1.0) * 5e-5;
+        if t < 1e-2 && !fig1_times.iter().any(|&f| (f - t).abs() < 1e-9) {
+            fig1_times.push(t);
+            fig1_times.sort_by(f64::total_cmp);
+        }
+    }
     let dir = run_pictures(
         &cases.join("hotspot-2pct.ron"),
         t1,
         &fig1_times,
         "paper-fig1",
     )?;
+    let ignition = t_ig.map_or(String::new(), |t| format!(", GO at {:.2} ms", t * 1e3));
     let _ = writeln!(
         s,
-        "Fig. 1 analogue — `hotspot-2pct` at {t1} K (Tc + 5 K), gas volume fraction:\n"
+        "Fig. 1 analogue — `hotspot-2pct` at {t1:.2} K (the study's lowest GO{ignition}), gas \
+         volume fraction:\n"
     );
     for t in fig1_times {
         if let Some(p) = copy_picture(&dir, "theta_g", t, &img, "fig1")? {
-            let _ = write!(s, "![θg at {} ms]({p}) ", t * 1e3);
+            let ms = format!("{:.3}", t * 1e3);
+            let ms = ms.trim_end_matches('0').trim_end_matches('.');
+            let _ = write!(s, "![θg at {ms} ms]({p}) ");
         }
     }
     s.push('\n');
