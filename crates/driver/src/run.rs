@@ -618,7 +618,7 @@ fn geometry(grid: &Grid) -> GridGeometry {
 fn field_snapshot<'a>(model: &'a Model, geo: GridGeometry) -> FieldSnapshot<'a> {
     let c = model.cells();
     let g = model.gas();
-    let data: [(&str, &'a [f64]); 11] = [
+    let data: [(&str, &'a [f64]); 12] = [
         ("theta_g", &c.theta_g),
         ("pressure", &g.pressure),
         ("temperature_gas", &g.temperature),
@@ -630,6 +630,7 @@ fn field_snapshot<'a>(model: &'a Model, geo: GridGeometry) -> FieldSnapshot<'a> 
         ("velocity_gas_y", &g.velocity_y),
         ("velocity_solid_x", &c.velocity_solid_x),
         ("velocity_solid_y", &c.velocity_solid_y),
+        ("exchange_slip", &c.exchange_slip),
     ];
     let mut snap = FieldSnapshot::new(model.time(), geo);
     for (name, d) in data {

@@ -24,7 +24,7 @@ mod solid;
 
 pub use model::{Budgets, CellView, Checkpoint, GasState, Model, VANISHING_FRACTION};
 pub use params::{
-    Advection, DtLimit, Params, Quantity, ReactionModel, SetupError, StageSeconds, StepError,
-    StepInfo,
+    Advection, DtLimit, ExchangeSlip, Params, Quantity, ReactionModel, SetupError, StageSeconds,
+    StepError, StepInfo,
 };
 pub use pressure::LinearSolver;

@@ -13,8 +13,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::exchange::{integrate_cell, ExchangeInput, ExchangeLaws, LocalState};
 use crate::params::{
-    Advection, DtLimit, Params, Quantity, ReactionModel, SetupError, StageSeconds, StepError,
-    StepInfo,
+    Advection, DtLimit, ExchangeSlip, Params, Quantity, ReactionModel, SetupError, StageSeconds,
+    StepError, StepInfo,
 };
 use crate::pressure::PressureSystem;
 use crate::solid::SolidPhase;
@@ -127,6 +127,9 @@ pub struct CellView {
     pub velocity_solid_y: Vec<f64>,
     /// Effective reaction rate R of the last step, 1/s.
     pub reaction_rate: Vec<f64>,
+    /// The relative velocity the exchange laws of the next step see (decision A17,
+    /// [`crate::ExchangeSlip`]), m/s.
+    pub exchange_slip: Vec<f64>,
 }
 
 impl CellView {
@@ -140,6 +143,7 @@ impl CellView {
             velocity_solid_x: vec![0.0; n],
             velocity_solid_y: vec![0.0; n],
             reaction_rate: vec![0.0; n],
+            exchange_slip: vec![0.0; n],
         }
     }
 }
@@ -164,6 +168,14 @@ pub struct Checkpoint {
     pub heat_solid: Vec<f64>,
     /// Heat source on the gas per cell, W/m³.
     pub heat_gas: Vec<f64>,
+    /// Face-normal relative velocity `ug − us` of the last step on the x-faces (grid
+    /// face indexing), m/s: the exchange slip of the next step (decision A17). Empty in
+    /// checkpoints written before it existed (then zero).
+    #[serde(default)]
+    pub face_slip_x: Vec<f64>,
+    /// The same on the y-faces, m/s.
+    #[serde(default)]
+    pub face_slip_y: Vec<f64>,
 }
 
 /// Mass below which a phase counts as absent in a cell: this fraction of the cell
@@ -209,8 +221,14 @@ struct Work {
     uhgy: Vec<f64>,
     uhsx: Vec<f64>,
     uhsy: Vec<f64>,
-    beta_g: Vec<f64>,
-    beta_s: Vec<f64>,
+    /// Mobilities per axis: `u_k = û_k − β_k ∂p` along x and along y (equal except in
+    /// the cells whose tangential gas velocity a moving wall holds, decision A9).
+    beta_gx: Vec<f64>,
+    beta_gy: Vec<f64>,
+    beta_sx: Vec<f64>,
+    beta_sy: Vec<f64>,
+    /// Relative velocity the exchange laws see per cell (decision A17), m/s.
+    slip: Vec<f64>,
     p: Vec<f64>,
     gpx: Vec<f64>,
     gpy: Vec<f64>,
@@ -249,7 +267,14 @@ struct Work {
     /// step (J/m).
     drag: Vec<f64>,
     dheat: Vec<f64>,
+    /// Drag conductance `V θsθg Kgs` of the momentum update (kg/s per m), with or
+    /// without drag heating.
+    dcoef: Vec<f64>,
     fys: Vec<f64>,
+    /// Face-normal relative velocity `ug − us` of the last evaluation, x-faces and
+    /// y-faces (zero on walls), m/s.
+    wfx: Vec<f64>,
+    wfy: Vec<f64>,
     // Per-step constants of the interior faces (x-faces then y-faces, grid face
     // indexing), the same expressions the face flux evaluates, hoisted out of the outer
     // iterations: mean mobilities, mean predicted velocities, the upwind densities of
@@ -305,8 +330,13 @@ impl Work {
             uhgy: c(),
             uhsx: c(),
             uhsy: c(),
-            beta_g: c(),
-            beta_s: c(),
+            beta_gx: c(),
+            beta_gy: c(),
+            beta_sx: c(),
+            beta_sy: c(),
+            slip: c(),
+            wfx: fx(),
+            wfy: fy(),
             p: c(),
             gpx: c(),
             gpy: c(),
@@ -341,6 +371,7 @@ impl Work {
             diss: c(),
             drag: c(),
             dheat: c(),
+            dcoef: c(),
             fys: fy(),
             xc: FaceConstants::new(nxf),
             yc: FaceConstants::new(nyf),
@@ -421,8 +452,13 @@ impl FaceConstants {
                 w.sqy_s[hi],
             )
         };
-        self.bg[f] = 0.5 * (w.beta_g[lo] + w.beta_g[hi]);
-        self.bs[f] = 0.5 * (w.beta_s[lo] + w.beta_s[hi]);
+        let (bg, bs) = if axis == 0 {
+            (&w.beta_gx, &w.beta_sx)
+        } else {
+            (&w.beta_gy, &w.beta_sy)
+        };
+        self.bg[f] = 0.5 * (bg[lo] + bg[hi]);
+        self.bs[f] = 0.5 * (bs[lo] + bs[hi]);
         self.ug0[f] = 0.5 * (uhg_lo + uhg_hi);
         self.us0[f] = 0.5 * (uhs_lo + uhs_hi);
         self.qg_lo[f] = w.mg1[lo] / v + if advect2 { 0.5 * sg_lo } else { 0.0 };
@@ -487,6 +523,19 @@ pub struct Model {
     view: CellView,
     system: PressureSystem,
     w: Work,
+    /// Face-normal relative velocity `ug − us` of the last step (x-faces, y-faces).
+    face_slip_x: Vec<f64>,
+    face_slip_y: Vec<f64>,
+    /// The cells whose tangential gas velocity a moving wall holds (decision A9).
+    plate: Vec<PlateCell>,
+}
+
+/// A cell of the first layer next to a moving wall, with the axis along the wall.
+#[derive(Debug, Clone, Copy)]
+struct PlateCell {
+    cell: usize,
+    side: Side,
+    axis: usize,
 }
 
 #[inline]
@@ -548,7 +597,23 @@ impl Model {
         }
         let solid = SolidPhase::new(&grid, &boundaries, &material, particles)?;
         let coupling = boundaries.coupling_factors(&grid).into_vec();
+        let mut plate = Vec::new();
+        for side in Side::ALL {
+            if let BoundaryCondition::MovingWall { phase, .. } = *boundaries.side(side) {
+                if phase.includes_gas() {
+                    let axis = 1 - side.normal_axis();
+                    plate.extend(grid.cells_next_to(side, 1).map(|cell| PlateCell {
+                        cell,
+                        side,
+                        axis,
+                    }));
+                }
+            }
+        }
         let mut model = Self {
+            face_slip_x: vec![0.0; grid.n_xfaces()],
+            face_slip_y: vec![0.0; grid.n_yfaces()],
+            plate,
             system: PressureSystem::new(grid.nx(), grid.ny()),
             w: Work::new(&grid),
             view: CellView::new(n),
@@ -595,6 +660,12 @@ impl Model {
         m.heat_solid = checkpoint.heat_solid;
         m.heat_gas = checkpoint.heat_gas;
         m.budgets = checkpoint.budgets;
+        if checkpoint.face_slip_x.len() == m.face_slip_x.len()
+            && checkpoint.face_slip_y.len() == m.face_slip_y.len()
+        {
+            m.face_slip_x = checkpoint.face_slip_x;
+            m.face_slip_y = checkpoint.face_slip_y;
+        }
         m.refresh_view();
         Ok(m)
     }
@@ -609,6 +680,8 @@ impl Model {
             budgets: self.budgets,
             heat_solid: self.heat_solid.clone(),
             heat_gas: self.heat_gas.clone(),
+            face_slip_x: self.face_slip_x.clone(),
+            face_slip_y: self.face_slip_y.clone(),
         }
     }
 
@@ -661,6 +734,13 @@ impl Model {
     /// m of depth, positive along +x / +y; grid face indexing).
     pub fn gas_mass_flux(&self) -> (&[f64], &[f64]) {
         (&self.w.fxg, &self.w.fyg)
+    }
+
+    /// Face-normal relative velocities `ug − us` of the last step on the x-faces and the
+    /// y-faces (m/s, grid face indexing; zero on walls): what the exchange slip of the
+    /// next step is made of (decision A17).
+    pub fn face_slip(&self) -> (&[f64], &[f64]) {
+        (&self.face_slip_x, &self.face_slip_y)
     }
 
     /// Sets the volumetric heat sources per cell (decision A8): `q_s` on the solid and
@@ -717,6 +797,18 @@ impl Model {
             ke += 0.5 * mg * (ux * ux + uy * uy);
             gas_mass += mg;
         }
+        match self.params.exchange_slip {
+            ExchangeSlip::Faces => {
+                self.cell_slip();
+                self.view.exchange_slip.copy_from_slice(&self.w.slip);
+            }
+            ExchangeSlip::CellMean => {
+                for c in 0..self.grid.n_cells() {
+                    self.view.exchange_slip[c] = (self.gas.velocity_x[c] - self.w.usx[c])
+                        .hypot(self.gas.velocity_y[c] - self.w.usy[c]);
+                }
+            }
+        }
         // The solid budgets come from the particles themselves (Σ m_p, Σ m_p hs(T_p)):
         // that is what is conserved; the cell gathers above only serve the view.
         let t = self.solid.particles().totals();
@@ -760,7 +852,9 @@ impl Model {
         );
         lap(&mut stages.particles_to_grid, &mut clock);
 
-        // 2. Cell-local exchange, reaction and heat sources at the old pressure.
+        // 2. Cell-local exchange, reaction and heat sources at the old pressure, with the
+        //    slip of the last step's faces (A17).
+        self.cell_slip();
         self.exchange(dt)?;
         lap(&mut stages.exchange, &mut clock);
 
@@ -789,6 +883,7 @@ impl Model {
 
         // 7. Solid: velocity increments to nodes, burn, G2P.
         let (burn_frac, sec_burn, sec_p2g) = self.commit_solid(dt);
+        self.hold_plate_gas();
         lap(&mut stages.grid_to_particles, &mut clock);
         stages.grid_to_particles -= sec_burn + sec_p2g;
         stages.particle_burn += sec_burn;
@@ -820,6 +915,29 @@ impl Model {
             max_pressure_change: max_dp,
             stage_seconds: stages,
         })
+    }
+
+    /// The relative velocity the exchange laws see in each cell (decision A17): the root
+    /// mean square of the face-normal relative velocities `ug − us` of the last step,
+    /// per axis the mean of the cell's two faces, `s² = ½(w_l² + w_r²) + ½(w_b² + w_t²)`.
+    /// A uniform flow gives |ug − us|; a symmetric outflow (w_r = −w_l) gives |w_l|,
+    /// where the magnitude of the cell-centred relative velocity is zero.
+    fn cell_slip(&mut self) {
+        let g = self.grid;
+        for j in 0..g.ny() {
+            for i in 0..g.nx() {
+                let (wl, wr) = (
+                    self.face_slip_x[g.xface(i, j)],
+                    self.face_slip_x[g.xface(i + 1, j)],
+                );
+                let (wb, wt) = (
+                    self.face_slip_y[g.yface(i, j)],
+                    self.face_slip_y[g.yface(i, j + 1)],
+                );
+                self.w.slip[g.cell(i, j)] =
+                    (0.5 * (wl * wl + wr * wr) + 0.5 * (wb * wb + wt * wt)).sqrt();
+            }
+        }
     }
 
     fn exchange(&mut self, dt: f64) -> Result<(), StepError> {
@@ -886,9 +1004,12 @@ impl Model {
                 ugy1_[c] = self.gas.velocity_y[c];
                 continue;
             }
-            let slip = ((self.gas.velocity_x[c] - usx_[c]).powi(2)
-                + (self.gas.velocity_y[c] - usy_[c]).powi(2))
-            .sqrt();
+            let slip = match self.params.exchange_slip {
+                ExchangeSlip::Faces => w.slip[c],
+                ExchangeSlip::CellMean => ((self.gas.velocity_x[c] - usx_[c]).powi(2)
+                    + (self.gas.velocity_y[c] - usy_[c]).powi(2))
+                .sqrt(),
+            };
             let laws = CellLaws {
                 material: &m,
                 slip,
@@ -1067,77 +1188,127 @@ impl Model {
             }
         }
         let floor = MASS_FLOOR * v;
-        let beta_g_ = &mut w.beta_g[..n];
-        let beta_s_ = &mut w.beta_s[..n];
-        let mg1_ = &w.mg1[..n];
-        let momx_ = &w.momx[..n];
-        let momy_ = &w.momy[..n];
-        let ms1_ = &w.ms1[..n];
-        let rho_g_ = &w.rho_g[..n];
-        let rho_s_ = &w.rho_s[..n];
-        let tg1_ = &w.tg1[..n];
-        let theta_g0_ = &w.theta_g0[..n];
-        let ts1_ = &w.ts1[..n];
-        let ugx1_ = &w.ugx1[..n];
-        let ugy1_ = &w.ugy1[..n];
-        let drag_ = &mut w.drag[..n];
-        let uhgx_ = &mut w.uhgx[..n];
-        let uhgy_ = &mut w.uhgy[..n];
-        let uhsx_ = &mut w.uhsx[..n];
-        let uhsy_ = &mut w.uhsy[..n];
-        let usx_ = &w.usx[..n];
-        let usy_ = &w.usy[..n];
+        let fixed = self.params.solid_fixed;
         for c in 0..n {
-            let mg = mg1_[c];
-            let ms = ms1_[c];
-            let theta_g = theta_g0_[c];
-            let theta_s = (ms / (rho_s_[c] * v)).clamp(0.0, 1.0);
+            let mg = w.mg1[c];
+            let ms = w.ms1[c];
+            let theta_g = w.theta_g0[c];
+            let theta_s = (ms / (w.rho_s[c] * v)).clamp(0.0, 1.0);
             let bg = mg.max(floor) / dt;
-            let ugx = ugx1_[c] + if mg > floor { dt * momx_[c] / mg } else { 0.0 };
-            let ugy = ugy1_[c] + if mg > floor { dt * momy_[c] / mg } else { 0.0 };
-            drag_[c] = 0.0;
+            let ugx = w.ugx1[c] + if mg > floor { dt * w.momx[c] / mg } else { 0.0 };
+            let ugy = w.ugy1[c] + if mg > floor { dt * w.momy[c] / mg } else { 0.0 };
+            w.drag[c] = 0.0;
+            w.dcoef[c] = 0.0;
             if ms <= floor {
                 // No solid: the gas alone; a phantom solid velocity follows the gas.
-                uhgx_[c] = ugx;
-                uhgy_[c] = ugy;
-                beta_g_[c] = v * theta_g / bg;
-                uhsx_[c] = ugx;
-                uhsy_[c] = ugy;
-                beta_s_[c] = beta_g_[c];
+                w.uhgx[c] = ugx;
+                w.uhgy[c] = ugy;
+                let b = v * theta_g / bg;
+                w.beta_gx[c] = b;
+                w.beta_gy[c] = b;
+                w.uhsx[c] = ugx;
+                w.uhsy[c] = ugy;
+                w.beta_sx[c] = b;
+                w.beta_sy[c] = b;
                 continue;
             }
-            let fixed = self.params.solid_fixed;
             let a = ms / dt;
-            let slip = ((ugx - usx_[c]).powi(2) + (ugy - usy_[c]).powi(2)).sqrt();
+            // The slip of the drag law's inertial term (decision A17).
+            let slip = match self.params.exchange_slip {
+                ExchangeSlip::Faces => w.slip[c],
+                ExchangeSlip::CellMean => {
+                    ((ugx - w.usx[c]).powi(2) + (ugy - w.usy[c]).powi(2)).sqrt()
+                }
+            };
             let d = if mg > floor {
-                let t_sel = m.regime_temperature(ts1_[c], tg1_[c]);
+                let t_sel = m.regime_temperature(w.ts1[c], w.tg1[c]);
                 let th = theta_g.clamp(1e-12, 1.0);
-                let kgs = m.drag_coefficient(t_sel, th, rho_g_[c], slip);
+                let kgs = m.drag_coefficient(t_sel, th, w.rho_g[c], slip);
                 (self.coupling[c] * v * theta_s * theta_g * kgs).min(1e30)
             } else {
                 0.0
             };
+            w.dcoef[c] = d;
             if self.params.drag_heating {
-                drag_[c] = d;
+                w.drag[c] = d;
             }
             if fixed {
                 // A fixed bed: infinite solid inertia.
-                uhsx_[c] = 0.0;
-                uhsy_[c] = 0.0;
-                beta_s_[c] = 0.0;
-                uhgx_[c] = bg * ugx / (bg + d);
-                uhgy_[c] = bg * ugy / (bg + d);
-                beta_g_[c] = v * theta_g / (bg + d);
+                w.uhsx[c] = 0.0;
+                w.uhsy[c] = 0.0;
+                w.beta_sx[c] = 0.0;
+                w.beta_sy[c] = 0.0;
+                w.uhgx[c] = bg * ugx / (bg + d);
+                w.uhgy[c] = bg * ugy / (bg + d);
+                let b = v * theta_g / (bg + d);
+                w.beta_gx[c] = b;
+                w.beta_gy[c] = b;
                 continue;
             }
+            // The 2×2 backward-Euler drag: a (us' − us) = d (ug' − us') − θs V ∂p,
+            // bg (ug' − ug) = −d (ug' − us') − θg V ∂p.
             let det = a * bg + d * (a + bg);
-            let (usx, usy) = (usx_[c], usy_[c]);
-            uhsx_[c] = ((bg + d) * a * usx + d * bg * ugx) / det;
-            uhsy_[c] = ((bg + d) * a * usy + d * bg * ugy) / det;
-            uhgx_[c] = (d * a * usx + (a + d) * bg * ugx) / det;
-            uhgy_[c] = (d * a * usy + (a + d) * bg * ugy) / det;
-            beta_s_[c] = v * ((bg + d) * theta_s + d * theta_g) / det;
-            beta_g_[c] = v * (d * theta_s + (a + d) * theta_g) / det;
+            let (usx, usy) = (w.usx[c], w.usy[c]);
+            w.uhsx[c] = ((bg + d) * a * usx + d * bg * ugx) / det;
+            w.uhsy[c] = ((bg + d) * a * usy + d * bg * ugy) / det;
+            w.uhgx[c] = (d * a * usx + (a + d) * bg * ugx) / det;
+            w.uhgy[c] = (d * a * usy + (a + d) * bg * ugy) / det;
+            let bs = v * ((bg + d) * theta_s + d * theta_g) / det;
+            let bgm = v * (d * theta_s + (a + d) * theta_g) / det;
+            w.beta_sx[c] = bs;
+            w.beta_sy[c] = bs;
+            w.beta_gx[c] = bgm;
+            w.beta_gy[c] = bgm;
+        }
+        // A moving wall that carries the gas (decision A9): the tangential gas velocity
+        // of the first cell layer is the wall's, whatever the pressure gradient and the
+        // drag; the solid of the layer feels the drag of that gas,
+        // a (us' − us) = d (U − us') − θs V ∂p.
+        for pc in &self.plate {
+            let Some((u_wall, phase)) = self
+                .boundaries
+                .side(pc.side)
+                .tangential_velocity_at(self.time)
+            else {
+                continue;
+            };
+            let c = pc.cell;
+            if !phase.includes_gas() || w.mg1[c] <= floor {
+                continue;
+            }
+            let (uhg, bgv, uhs, bsv, us) = if pc.axis == 0 {
+                (
+                    &mut w.uhgx,
+                    &mut w.beta_gx,
+                    &mut w.uhsx,
+                    &mut w.beta_sx,
+                    w.usx[c],
+                )
+            } else {
+                (
+                    &mut w.uhgy,
+                    &mut w.beta_gy,
+                    &mut w.uhsy,
+                    &mut w.beta_sy,
+                    w.usy[c],
+                )
+            };
+            uhg[c] = u_wall;
+            bgv[c] = 0.0;
+            let ms = w.ms1[c];
+            if ms <= floor {
+                uhs[c] = u_wall;
+                bsv[c] = 0.0;
+            } else if fixed {
+                uhs[c] = 0.0;
+                bsv[c] = 0.0;
+            } else {
+                let a = ms / dt;
+                let d = w.dcoef[c];
+                let theta_s = (ms / (w.rho_s[c] * v)).clamp(0.0, 1.0);
+                uhs[c] = (a * us + d * u_wall) / (a + d);
+                bsv[c] = v * theta_s / (a + d);
+            }
         }
         // Face densities: (Mk/V) of each cell and its limited slopes.
         w.sqx_g.fill(0.0);
@@ -1220,10 +1391,11 @@ impl Model {
             let pr_ = &w.p[row.clone()];
             let pb_ = (j > 0).then(|| &w.p[base - nx..base]);
             let pt_ = (j + 1 < ny).then(|| &w.p[base + nx..base + 2 * nx]);
-            let (uhgx, uhgy, beta_g) = (
+            let (uhgx, uhgy, beta_gx, beta_gy) = (
                 &w.uhgx[row.clone()],
                 &w.uhgy[row.clone()],
-                &w.beta_g[row.clone()],
+                &w.beta_gx[row.clone()],
+                &w.beta_gy[row.clone()],
             );
             let gpx = &mut w.gpx[row.clone()];
             let gpy = &mut w.gpy[row.clone()];
@@ -1254,8 +1426,8 @@ impl Model {
                 gpx[i] = gx;
                 gpy[i] = gy;
                 // Lagrangian gas velocity and its kinetic energy, for the face fluxes.
-                let ux = uhgx[i] - beta_g[i] * gx;
-                let uy = uhgy[i] - beta_g[i] * gy;
+                let ux = uhgx[i] - beta_gx[i] * gx;
+                let uy = uhgy[i] - beta_gy[i] * gy;
                 ulx[i] = ux;
                 uly[i] = uy;
                 kel[i] = 0.5 * (ux * ux + uy * uy);
@@ -1278,12 +1450,14 @@ impl Model {
             fk: f64,
             fs: f64,
             coef: f64,
+            w: f64,
         }
         let (cfx, cfy) = (dt * dy / dx, dt * dx / dy);
         // Boundary faces: fluxes positive outward from the cell, turned to the axis.
         macro_rules! boundary {
             ($f:expr, $c:expr, $side:expr, $sign:expr, $axis:expr, $area:expr, $d:expr,
-             $fg:ident, $fh:ident, $fmx:ident, $fmy:ident, $fk:ident, $fs:ident) => {{
+             $fg:ident, $fh:ident, $fmx:ident, $fmy:ident, $fk:ident, $fs:ident,
+             $fw:ident) => {{
                 let (f, c, sign) = ($f, $c, $sign);
                 let o = boundary_face(
                     w,
@@ -1304,6 +1478,7 @@ impl Model {
                 w.$fmy[f] = sign * o.fmy;
                 w.$fk[f] = sign * o.fk;
                 w.$fs[f] = sign * o.fs;
+                w.$fw[f] = sign * o.w;
                 w.out_gas += o.fg;
                 w.out_enthalpy += o.fh;
                 if assemble {
@@ -1317,7 +1492,8 @@ impl Model {
         macro_rules! interior_row {
             ($fc:expr, $frow:expr, $lrow:expr, $hrow:expr, $range:expr, $off:expr,
              $area:expr, $d:expr, $cf:expr, $coef:expr,
-             $fg:ident, $fh:ident, $fmx:ident, $fmy:ident, $fk:ident, $fs:ident) => {{
+             $fg:ident, $fh:ident, $fmx:ident, $fmy:ident, $fk:ident, $fs:ident,
+             $fw:ident) => {{
                 let fc = $fc;
                 let fr = $frow;
                 let (lr, hr) = ($lrow, $hrow);
@@ -1345,6 +1521,7 @@ impl Model {
                 let o_my = &mut w.$fmy[fr.clone()];
                 let o_k = &mut w.$fk[fr.clone()];
                 let o_s = &mut w.$fs[fr.clone()];
+                let o_w = &mut w.$fw[fr.clone()];
                 let coef: &mut [f64] = &mut $coef[fr];
                 let off: usize = $off;
                 for k in $range {
@@ -1368,6 +1545,7 @@ impl Model {
                     o_my[k] = fg * uy;
                     o_k[k] = fg * ke;
                     o_s[k] = $area * us * qs;
+                    o_w[k] = ug - us;
                     if assemble {
                         coef[k] = $cf * (bg[k] * qg / rg[k] + bs[k] * qs / rs[k]);
                     }
@@ -1391,7 +1569,8 @@ impl Model {
                 fxmx,
                 fxmy,
                 fxk,
-                fxs
+                fxs,
+                wfx
             );
             interior_row!(
                 &w.xc,
@@ -1409,7 +1588,8 @@ impl Model {
                 fxmx,
                 fxmy,
                 fxk,
-                fxs
+                fxs,
+                wfx
             );
             boundary!(
                 xr + nx,
@@ -1424,7 +1604,8 @@ impl Model {
                 fxmx,
                 fxmy,
                 fxk,
-                fxs
+                fxs,
+                wfx
             );
         }
         // y-faces
@@ -1442,7 +1623,8 @@ impl Model {
                 fymx,
                 fymy,
                 fyk,
-                fys
+                fys,
+                wfy
             );
         }
         for j in 1..ny {
@@ -1463,7 +1645,8 @@ impl Model {
                 fymx,
                 fymy,
                 fyk,
-                fys
+                fys,
+                wfy
             );
         }
         for i in 0..nx {
@@ -1480,7 +1663,8 @@ impl Model {
                 fymx,
                 fymy,
                 fyk,
-                fys
+                fys,
+                wfy
             );
         }
 
@@ -1507,6 +1691,7 @@ impl Model {
                 fk: 0.0,
                 fs: 0.0,
                 coef: 0.0,
+                w: 0.0,
             };
             let BoundaryCondition::Pressure {
                 pressure,
@@ -1516,17 +1701,17 @@ impl Model {
                 return zero;
             };
             let n = side.outward_normal()[axis];
-            let (uhg, uhs) = if axis == 0 {
-                (w.uhgx[c], w.uhsx[c])
+            let (uhg, uhs, beta_g, beta_s) = if axis == 0 {
+                (w.uhgx[c], w.uhsx[c], w.beta_gx[c], w.beta_sx[c])
             } else {
-                (w.uhgy[c], w.uhsy[c])
+                (w.uhgy[c], w.uhsy[c], w.beta_gy[c], w.beta_sy[c])
             };
             // Outward normal velocities; the boundary pressure sits on the face, half a
             // cell from the centre.
             let half = 0.5 * d;
             let dpn = (pressure - w.p[c]) / half;
-            let ug = n * uhg - w.beta_g[c] * dpn;
-            let us = n * uhs - w.beta_s[c] * dpn;
+            let ug = n * uhg - beta_g * dpn;
+            let us = n * uhs - beta_s * dpn;
             let (qg, hg) = if ug >= 0.0 {
                 (w.mg1[c] / v, w.hg1[c])
             } else {
@@ -1540,8 +1725,7 @@ impl Model {
             let qs = if us >= 0.0 { w.ms1[c] / v } else { 0.0 };
             let fg = area * ug * qg;
             let fs = area * us * qs;
-            let coef =
-                dt * area / half * (w.beta_g[c] * qg / w.rho_g[c] + w.beta_s[c] * qs / w.rho_s[c]);
+            let coef = dt * area / half * (beta_g * qg / w.rho_g[c] + beta_s * qs / w.rho_s[c]);
             FaceOut {
                 fg,
                 fh: fg * hg,
@@ -1550,6 +1734,7 @@ impl Model {
                 fk: fg * w.kel[c],
                 fs,
                 coef,
+                w: ug - us,
             }
         }
 
@@ -1579,10 +1764,12 @@ impl Model {
             let p = &w.p[row.clone()];
             let uhgx = &w.uhgx[row.clone()];
             let uhgy = &w.uhgy[row.clone()];
-            let beta_g = &w.beta_g[row.clone()];
+            let beta_gx = &w.beta_gx[row.clone()];
+            let beta_gy = &w.beta_gy[row.clone()];
             let uhsx = &w.uhsx[row.clone()];
             let uhsy = &w.uhsy[row.clone()];
-            let beta_s = &w.beta_s[row.clone()];
+            let beta_sx = &w.beta_sx[row.clone()];
+            let beta_sy = &w.beta_sy[row.clone()];
             let drag = &w.drag[row.clone()];
             let gpx = &w.gpx[row.clone()];
             let gpy = &w.gpy[row.clone()];
@@ -1619,8 +1806,8 @@ impl Model {
                 // θg Dp/Dt (A10): θg V (Δp + Δt ū·∇p), ū the mean of the start and
                 // Lagrangian velocities, so that the work on the enthalpy is exactly
                 // the negative of the pressure work on the kinetic energy.
-                let ugx = uhgx[i] - beta_g[i] * gpx[i];
-                let ugy = uhgy[i] - beta_g[i] * gpy[i];
+                let ugx = uhgx[i] - beta_gx[i] * gpx[i];
+                let ugy = uhgy[i] - beta_gy[i] * gpy[i];
                 let ubx = 0.5 * (ugx + ugx1[i]);
                 let uby = 0.5 * (ugy + ugy1[i]);
                 let work = theta_g0[i] * v * ((p - p0) + dt * (ubx * gpx[i] + uby * gpy[i]));
@@ -1643,8 +1830,8 @@ impl Model {
                 // Work of the drag force at the end-of-step velocities (A16): exactly
                 // the kinetic energy the backward-Euler drag removes.
                 let dheat = if mg > floor && drag[i] > 0.0 {
-                    let sx = ugx - (uhsx[i] - beta_s[i] * gpx[i]);
-                    let sy = ugy - (uhsy[i] - beta_s[i] * gpy[i]);
+                    let sx = ugx - (uhsx[i] - beta_sx[i] * gpx[i]);
+                    let sy = ugy - (uhsy[i] - beta_sy[i] * gpy[i]);
                     dt * drag[i] * (sx * sx + sy * sy)
                 } else {
                     0.0
@@ -1871,15 +2058,17 @@ impl Model {
                 self.gas.velocity_y[c] = w.pny[c] / mg;
                 self.gas.temperature[c] = w.tg_new[c];
             } else {
-                self.gas.velocity_x[c] = w.uhsx[c] - w.beta_s[c] * w.gpx[c];
-                self.gas.velocity_y[c] = w.uhsy[c] - w.beta_s[c] * w.gpy[c];
+                self.gas.velocity_x[c] = w.uhsx[c] - w.beta_sx[c] * w.gpx[c];
+                self.gas.velocity_y[c] = w.uhsy[c] - w.beta_sy[c] * w.gpy[c];
                 self.gas.temperature[c] = w.ts_new[c];
             }
             self.gas.pressure[c] = p;
             // Solid cell velocity after drag and pressure (for the nodes).
-            w.usx[c] = w.uhsx[c] - w.beta_s[c] * w.gpx[c];
-            w.usy[c] = w.uhsy[c] - w.beta_s[c] * w.gpy[c];
+            w.usx[c] = w.uhsx[c] - w.beta_sx[c] * w.gpx[c];
+            w.usy[c] = w.uhsy[c] - w.beta_sy[c] * w.gpy[c];
         }
+        self.face_slip_x.copy_from_slice(&w.wfx);
+        self.face_slip_y.copy_from_slice(&w.wfy);
         self.budgets.gas_outflow += dt * w.out_gas;
         self.budgets.enthalpy_outflow += dt * w.out_enthalpy;
         self.budgets.pressure_work += work_total;
@@ -1966,6 +2155,28 @@ impl Model {
         self.budgets.solid_outflow += sink.outflow;
         self.budgets.enthalpy_outflow += sink.outflow_enthalpy;
         (frac, sec_burn, sec_p2g)
+    }
+
+    /// The gas of a plate cell keeps the wall's tangential velocity (A9): what the
+    /// transport, the burn and the drag did to it along the wall is the plate's work.
+    fn hold_plate_gas(&mut self) {
+        let floor = MASS_FLOOR * self.grid.cell_volume();
+        for pc in &self.plate {
+            let c = pc.cell;
+            if self.gas.mass[c] <= floor {
+                continue;
+            }
+            let side = self.boundaries.side(pc.side);
+            if let Some((u_wall, phase)) = side.tangential_velocity_at(self.time) {
+                if phase.includes_gas() {
+                    if pc.axis == 0 {
+                        self.gas.velocity_x[c] = u_wall;
+                    } else {
+                        self.gas.velocity_y[c] = u_wall;
+                    }
+                }
+            }
+        }
     }
 
     fn next_dt(&self, dt: f64, burn_frac: f64, max_dp: f64, max_dtemp: f64) -> (f64, DtLimit) {

@@ -33,6 +33,23 @@ pub enum ReactionModel {
     Inert,
 }
 
+/// Which relative velocity |ug − us| of a cell the exchange laws see (decision A17,
+/// docs/model.md): the inertial term of the drag coefficient (17) and the Reynolds
+/// number of the Nusselt number (18).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExchangeSlip {
+    /// The root mean square of the face-normal relative velocities of the cell's four
+    /// faces (the transport velocities of the last step), per axis the mean of its two
+    /// faces: `s² = ½(w_l² + w_r²) + ½(w_b² + w_t²)`. Equal to |ug − us| of a uniform
+    /// flow; not zero where the gas streams out of a cell symmetrically. Default.
+    #[default]
+    Faces,
+    /// The magnitude of the cell-centred relative velocity |ūg − ūs| (cancels where
+    /// the outflow of a cell is symmetric).
+    CellMean,
+}
+
 /// Numerical parameters of [`crate::Model`]. A RON case names only the fields it
 /// changes (`#[serde(default)]`); unknown fields are errors.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -70,6 +87,8 @@ pub struct Params {
     /// experimental cure of the violent-phase collapse of docs/numerics.md, whose effect
     /// on Tc is measured there before it can become a default.
     pub smooth_solid_exchange: bool,
+    /// The slip the exchange laws see (decision A17). Default [`ExchangeSlip::Faces`].
+    pub exchange_slip: ExchangeSlip,
     /// Hold the solid at rest (a fixed bed, for verification): the solid velocity is
     /// zero after every step. Default false.
     pub solid_fixed: bool,
@@ -121,6 +140,7 @@ impl Default for Params {
             gas_viscosity: true,
             drag_heating: true,
             smooth_solid_exchange: false,
+            exchange_slip: ExchangeSlip::Faces,
             solid_fixed: false,
             heat_exchange: true,
             cfl_elastic: 0.4,

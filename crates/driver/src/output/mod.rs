@@ -118,7 +118,7 @@ impl VariableInfo {
 }
 
 /// The stable cell variables of DESIGN.md with their units and long names, in file order.
-pub static CELL_VARIABLES: [VariableInfo; 11] = [
+pub static CELL_VARIABLES: [VariableInfo; 12] = [
     VariableInfo::fixed("theta_g", "1", "gas volume fraction"),
     VariableInfo::fixed("pressure", "Pa", "gas pressure"),
     VariableInfo::fixed("temperature_gas", "K", "gas temperature"),
@@ -134,6 +134,11 @@ pub static CELL_VARIABLES: [VariableInfo; 11] = [
     VariableInfo::fixed("velocity_gas_y", "m s-1", "gas velocity, y component"),
     VariableInfo::fixed("velocity_solid_x", "m s-1", "solid velocity, x component"),
     VariableInfo::fixed("velocity_solid_y", "m s-1", "solid velocity, y component"),
+    VariableInfo::fixed(
+        "exchange_slip",
+        "m s-1",
+        "relative gas-solid velocity seen by the drag and heat-exchange laws (decision A17)",
+    ),
 ];
 
 /// Looks up one of the stable [`CELL_VARIABLES`] by name.
@@ -409,7 +414,8 @@ mod tests {
                 "velocity_gas_x",
                 "velocity_gas_y",
                 "velocity_solid_x",
-                "velocity_solid_y"
+                "velocity_solid_y",
+                "exchange_slip"
             ]
         );
     }
