@@ -618,7 +618,7 @@ fn geometry(grid: &Grid) -> GridGeometry {
 fn field_snapshot<'a>(model: &'a Model, geo: GridGeometry) -> FieldSnapshot<'a> {
     let c = model.cells();
     let g = model.gas();
-    let data: [(&str, &'a [f64]); 12] = [
+    let data: [(&str, &'a [f64]); 14] = [
         ("theta_g", &c.theta_g),
         ("pressure", &g.pressure),
         ("temperature_gas", &g.temperature),
@@ -631,6 +631,8 @@ fn field_snapshot<'a>(model: &'a Model, geo: GridGeometry) -> FieldSnapshot<'a> 
         ("velocity_solid_x", &c.velocity_solid_x),
         ("velocity_solid_y", &c.velocity_solid_y),
         ("exchange_slip", &c.exchange_slip),
+        ("drag_coefficient", &c.drag_coefficient),
+        ("heat_exchange_coefficient", &c.heat_exchange_coefficient),
     ];
     let mut snap = FieldSnapshot::new(model.time(), geo);
     for (name, d) in data {

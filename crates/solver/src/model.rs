@@ -130,6 +130,13 @@ pub struct CellView {
     /// The relative velocity the exchange laws of the next step see (decision A17,
     /// [`crate::ExchangeSlip`]), m/s.
     pub exchange_slip: Vec<f64>,
+    /// Drag coefficient Kgs (17) of the last step's momentum update, times the cell's
+    /// coupling factor, kg m⁻³ s⁻¹ (0 where a phase is absent).
+    pub drag_coefficient: Vec<f64>,
+    /// Heat-exchange coefficient Ke (18) at the cell's state at the start of the last
+    /// step's exchange, times the cell's coupling factor, W m⁻³ K⁻¹ (0 where a phase is
+    /// absent).
+    pub heat_exchange_coefficient: Vec<f64>,
 }
 
 impl CellView {
@@ -144,6 +151,8 @@ impl CellView {
             velocity_solid_y: vec![0.0; n],
             reaction_rate: vec![0.0; n],
             exchange_slip: vec![0.0; n],
+            drag_coefficient: vec![0.0; n],
+            heat_exchange_coefficient: vec![0.0; n],
         }
     }
 }
@@ -270,6 +279,9 @@ struct Work {
     /// Drag conductance `V θsθg Kgs` of the momentum update (kg/s per m), with or
     /// without drag heating.
     dcoef: Vec<f64>,
+    /// Kgs and Ke the laws gave this step, times the coupling factor (for the view).
+    kgs: Vec<f64>,
+    ke: Vec<f64>,
     fys: Vec<f64>,
     /// Face-normal relative velocity `ug − us` of the last evaluation, x-faces and
     /// y-faces (zero on walls), m/s.
@@ -372,6 +384,8 @@ impl Work {
             drag: c(),
             dheat: c(),
             dcoef: c(),
+            kgs: c(),
+            ke: c(),
             fys: fy(),
             xc: FaceConstants::new(nxf),
             yc: FaceConstants::new(nyf),
@@ -884,6 +898,10 @@ impl Model {
         // 7. Solid: velocity increments to nodes, burn, G2P.
         let (burn_frac, sec_burn, sec_p2g) = self.commit_solid(dt);
         self.hold_plate_gas();
+        self.view.drag_coefficient.copy_from_slice(&self.w.kgs);
+        self.view
+            .heat_exchange_coefficient
+            .copy_from_slice(&self.w.ke);
         lap(&mut stages.grid_to_particles, &mut clock);
         stages.grid_to_particles -= sec_burn + sec_p2g;
         stages.particle_burn += sec_burn;
@@ -952,6 +970,7 @@ impl Model {
         let burn_py_ = &mut w.burn_py[..n];
         let burnt_ = &mut w.burnt[..n];
         let kx_ = &mut w.kx[..n];
+        let ke_ = &mut w.ke[..n];
         let mg1_ = &mut w.mg1[..n];
         let ms_ = &w.ms[..n];
         let ms1_ = &mut w.ms1[..n];
@@ -998,6 +1017,7 @@ impl Model {
                 burn_px_[c] = 0.0;
                 burn_py_[c] = 0.0;
                 kx_[c] = 0.0;
+                ke_[c] = 0.0;
                 rate_[c] = 0.0;
                 qs_[c] = 0.0;
                 ugx1_[c] = self.gas.velocity_x[c];
@@ -1032,6 +1052,18 @@ impl Model {
                 theta_g,
                 solid_heating: qs,
                 gas_heating: qg,
+            };
+            // Ke at the cell's state at the start of the exchange, for the view.
+            ke_[c] = if theta_s > 0.0 && theta_g > 0.0 && ms_ex > 0.0 {
+                laws.heat_exchange_coefficient(&LocalState {
+                    pressure: p,
+                    solid_temperature: ts,
+                    gas_temperature: tg,
+                    theta_s,
+                    theta_g,
+                })
+            } else {
+                0.0
             };
             let out =
                 integrate_cell(&m, &laws, &self.params.exchange, &input, dt).map_err(|e| {
@@ -1199,6 +1231,7 @@ impl Model {
             let ugy = w.ugy1[c] + if mg > floor { dt * w.momy[c] / mg } else { 0.0 };
             w.drag[c] = 0.0;
             w.dcoef[c] = 0.0;
+            w.kgs[c] = 0.0;
             if ms <= floor {
                 // No solid: the gas alone; a phantom solid velocity follows the gas.
                 w.uhgx[c] = ugx;
@@ -1223,8 +1256,9 @@ impl Model {
             let d = if mg > floor {
                 let t_sel = m.regime_temperature(w.ts1[c], w.tg1[c]);
                 let th = theta_g.clamp(1e-12, 1.0);
-                let kgs = m.drag_coefficient(t_sel, th, w.rho_g[c], slip);
-                (self.coupling[c] * v * theta_s * theta_g * kgs).min(1e30)
+                let kgs = self.coupling[c] * m.drag_coefficient(t_sel, th, w.rho_g[c], slip);
+                w.kgs[c] = kgs;
+                (v * theta_s * theta_g * kgs).min(1e30)
             } else {
                 0.0
             };

@@ -118,7 +118,7 @@ impl VariableInfo {
 }
 
 /// The stable cell variables of DESIGN.md with their units and long names, in file order.
-pub static CELL_VARIABLES: [VariableInfo; 12] = [
+pub static CELL_VARIABLES: [VariableInfo; 14] = [
     VariableInfo::fixed("theta_g", "1", "gas volume fraction"),
     VariableInfo::fixed("pressure", "Pa", "gas pressure"),
     VariableInfo::fixed("temperature_gas", "K", "gas temperature"),
@@ -138,6 +138,16 @@ pub static CELL_VARIABLES: [VariableInfo; 12] = [
         "exchange_slip",
         "m s-1",
         "relative gas-solid velocity seen by the drag and heat-exchange laws (decision A17)",
+    ),
+    VariableInfo::fixed(
+        "drag_coefficient",
+        "kg m-3 s-1",
+        "drag coefficient Kgs (17) of the last step, times the cell's coupling factor",
+    ),
+    VariableInfo::fixed(
+        "heat_exchange_coefficient",
+        "W m-3 K-1",
+        "heat-exchange coefficient Ke (18) at the start of the last step, times the cell's coupling factor",
     ),
 ];
 
@@ -415,7 +425,9 @@ mod tests {
                 "velocity_gas_y",
                 "velocity_solid_x",
                 "velocity_solid_y",
-                "exchange_slip"
+                "exchange_slip",
+                "drag_coefficient",
+                "heat_exchange_coefficient"
             ]
         );
     }
