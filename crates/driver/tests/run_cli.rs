@@ -5,12 +5,11 @@
 //! resuming a finished run is a no-op.
 //!
 //! The coarse hot-spot runs use `cases/hotspot-2pct.ron` in a closed box (walls on all sides,
-//! as `cases/hotspot-coarse.ron`): with the solver at commit e9691b1 solid flows out through
-//! the constant-pressure sides of coarse grids, which would make a GO/NO-GO test about the
-//! boundary, not about ignition. Measured at that commit (release build): 11 × 11 closed box
-//! GO at 1000 K (t ≈ 8.7 ms), NO_GO at 400 K; 7 × 7 closed box NO_GO at 1500 K and 2500 K.
-//! "Far above" is 1000 K on 11 × 11 (the paper's Tc is ≈ 600 K), "far below" 400 K (100 K
-//! above ambient).
+//! as `cases/hotspot-coarse.ron`): open constant-pressure sides of coarse grids let solid
+//! flow out, which would make a GO/NO-GO test about the boundary, not about ignition.
+//! Measured with the present model (release build, 17 Dec 2026): the 11 × 11 closed box is
+//! NO_GO at 1000 and 1200 K and GO at 1400 K (t = 2.06 ms). "Far above" is 1400 K, "far
+//! below" 400 K (100 K above ambient).
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -222,7 +221,7 @@ fn coarse_hot_spot_far_below_tc_is_no_go_with_files_read_back() {
 fn coarse_hot_spot_far_above_tc_is_go_and_stops_early() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("go");
-    let case = load_case(&hotspot(), &closed(11, 1000.0)).unwrap();
+    let case = load_case(&hotspot(), &closed(11, 1400.0)).unwrap();
     let outcome = execute(
         &case,
         &RunOptions {

@@ -637,7 +637,26 @@ pub enum BoundaryCondition {
         /// Time after which the wall stops (s). Default: never.
         #[serde(default)]
         until: Option<f64>,
+        /// Where the wall's velocity is imposed on the gas (decision A9). Default
+        /// [`GasWallCondition::Layer`].
+        #[serde(default)]
+        gas_condition: GasWallCondition,
     },
+}
+
+/// Where a moving wall imposes its tangential velocity on the gas (decision A9,
+/// docs/model.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GasWallCondition {
+    /// The gas of the first cell layer moves with the wall along it (the paper's plate
+    /// in a packed bed, where the viscous layer the drag allows is far thinner than a
+    /// cell). Default.
+    #[default]
+    Layer,
+    /// The wall velocity is the gas's on the wall face, reached through the gas viscous
+    /// stress half a cell away (a resolved viscous layer: pure gas, Stokes' problem).
+    Face,
 }
 
 impl BoundaryCondition {
@@ -653,6 +672,7 @@ impl BoundaryCondition {
                 velocity,
                 phase,
                 until,
+                ..
             } => {
                 let moving = until.is_none_or(|end| t < end);
                 Some((if moving { velocity } else { 0.0 }, phase))
@@ -1001,6 +1021,7 @@ mod tests {
             velocity: 6.0,
             phase: Phase::Gas,
             until: Some(0.01),
+            gas_condition: GasWallCondition::Layer,
         };
         b.reduced_coupling.push(ReducedCoupling {
             side: Side::Bottom,

@@ -214,6 +214,7 @@ fn walls_keep_every_particle() {
         velocity: 6.0,
         phase: ignis_grid::Phase::Gas,
         until: None,
+        gas_condition: Default::default(),
     };
     let mut tr = Transfer::new(
         &grid,

@@ -7,7 +7,7 @@
 
 use std::time::Instant;
 
-use ignis_grid::{Boundaries, BoundaryCondition, Grid, Side};
+use ignis_grid::{Boundaries, BoundaryCondition, GasWallCondition, Grid, Side};
 use ignis_laws::Material;
 use serde::{Deserialize, Serialize};
 
@@ -613,7 +613,12 @@ impl Model {
         let coupling = boundaries.coupling_factors(&grid).into_vec();
         let mut plate = Vec::new();
         for side in Side::ALL {
-            if let BoundaryCondition::MovingWall { phase, .. } = *boundaries.side(side) {
+            if let BoundaryCondition::MovingWall {
+                phase,
+                gas_condition: GasWallCondition::Layer,
+                ..
+            } = *boundaries.side(side)
+            {
                 if phase.includes_gas() {
                     let axis = 1 - side.normal_axis();
                     plate.extend(grid.cells_next_to(side, 1).map(|cell| PlateCell {

@@ -1,11 +1,15 @@
 //! Regression: a cell heated without pause (5e12 W/m³ on both phases, the benchmark's
-//! hot spot) burns out at t ≈ 3e-4 s; its heat source then met a cell with no particles
-//! of its own, the smooth solid mass was scaled by 0/0 and the NaN reached the pressure
-//! matrix (CG: "non-positive-definite operator"). A run loop that follows `dt_next` (and
-//! halves Δt on a rejected step, as the driver does) must get through the burn-out with
-//! closed budgets — which also pinned a 1.4e-8 energy loss: spent particles deleted in
-//! the burn had not yet received the step's temperature increment. (Heating a burnt-out cell on goes on to 4e4 K and 2e10 Pa at
-//! t ≈ 3.3e-4 s, where Δt collapses — the physics of that input, not tested here.)
+//! hot spot) burns out (at t ≈ 1.7e-4 s with the default exchange slip, ≈ 3e-4 s with the
+//! cell-mean one); its heat source then met a cell with no particles of its own, the smooth
+//! solid mass was scaled by 0/0 and the NaN reached the pressure matrix (CG:
+//! "non-positive-definite operator"). A run loop that follows `dt_next` (and halves Δt on a
+//! rejected step, as the driver does) must get through the burn-out — the step at which the
+//! cell is left without particle centres, seen as its heat-exchange coefficient dropping to
+//! zero — and 200 steps beyond it with closed budgets, which also pinned a 1.4e-8 energy
+//! loss: spent particles deleted in the burn had not yet received the step's temperature
+//! increment. (Heating a burnt-out cell on drives its gas to 4e4 K and more within 1e-4 s,
+//! where the outer iterations stagnate and Δt collapses — the physics of that input, not
+//! tested here.)
 
 use ignis_grid::{Boundaries, BoundaryCondition, Grid};
 use ignis_laws::PBX9501;
@@ -40,9 +44,22 @@ fn heat_source_on_a_burnt_out_cell_runs_through() {
     let b0 = model.budgets();
     let mut dt: f64 = 1e-8;
     let mut rejected = 0;
-    while model.time() < 3.1e-4 {
+    let c = grid.cell(n / 2, n / 2);
+    let mut had_particles = false;
+    let mut steps_after = None;
+    while steps_after.is_none_or(|k| k < 200) {
+        assert!(model.time() < 4e-4, "no burn-out by {} s", model.time());
         match model.step(dt) {
-            Ok(info) => dt = info.dt_next,
+            Ok(info) => {
+                dt = info.dt_next;
+                let ke = model.cells().heat_exchange_coefficient[c];
+                had_particles |= ke > 0.0;
+                steps_after = match steps_after {
+                    Some(k) => Some(k + 1),
+                    None if had_particles && ke == 0.0 => Some(0),
+                    None => None,
+                };
+            }
             Err(StepError::LinearSolver { source, .. }) => panic!("linear solver failed: {source}"),
             Err(e) => {
                 eprintln!("rejected at t = {:.4e}: {e}", model.time());

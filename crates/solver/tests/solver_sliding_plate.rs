@@ -15,7 +15,9 @@
 mod common;
 
 use common::*;
-use ignis_grid::{Boundaries, BoundaryCondition, Grid, Phase, ReducedCoupling, Side};
+use ignis_grid::{
+    Boundaries, BoundaryCondition, GasWallCondition, Grid, Phase, ReducedCoupling, Side,
+};
 use ignis_solver::Params;
 
 const U_PLATE: f64 = 6.0;
@@ -25,6 +27,7 @@ fn plate() -> BoundaryCondition {
         velocity: U_PLATE,
         phase: Phase::Gas,
         until: Some(0.01),
+        gas_condition: GasWallCondition::Layer,
     }
 }
 
@@ -119,6 +122,7 @@ fn brinkman_channel_matches_the_discrete_steady_profile() {
             velocity: U_PLATE,
             phase: Phase::Gas,
             until: None,
+            gas_condition: GasWallCondition::Layer,
         },
         top: BoundaryCondition::Wall,
         reduced_coupling: vec![],

@@ -4,7 +4,7 @@
 mod common;
 
 use common::*;
-use ignis_grid::{Boundaries, BoundaryCondition, Grid, Phase};
+use ignis_grid::{Boundaries, BoundaryCondition, GasWallCondition, Grid, Phase};
 use ignis_solver::{GasState, Params};
 
 /// Complementary error function: the Maclaurin series of erf for x < 2, the
@@ -54,6 +54,8 @@ fn sliding_wall_profile_is_erfc() {
         velocity: u_wall,
         phase: Phase::Gas,
         until: None,
+        // Pure gas: the viscous layer is resolved, the wall velocity is the face's.
+        gas_condition: GasWallCondition::Face,
     };
     let gas = GasState::uniform(&grid, &m, 1.0, p, t, [0.0, 0.0]);
     let mut model = gas_model(grid, b, m, Params::default(), gas);
