@@ -272,13 +272,10 @@ struct Work {
     pny: Vec<f64>,
     work: Vec<f64>,
     diss: Vec<f64>,
-    /// Drag conductance `V θsθg Kgs` per cell (kg/s per m) and the drag heat of the
-    /// step (J/m).
+    /// Drag conductance `V θsθg Kgs` of the momentum update per cell (kg/s per m) and
+    /// the drag heat of the step (J/m).
     drag: Vec<f64>,
     dheat: Vec<f64>,
-    /// Drag conductance `V θsθg Kgs` of the momentum update (kg/s per m), with or
-    /// without drag heating.
-    dcoef: Vec<f64>,
     /// Kgs and Ke the laws gave this step, times the coupling factor (for the view).
     kgs: Vec<f64>,
     ke: Vec<f64>,
@@ -383,7 +380,6 @@ impl Work {
             diss: c(),
             drag: c(),
             dheat: c(),
-            dcoef: c(),
             kgs: c(),
             ke: c(),
             fys: fy(),
@@ -779,7 +775,8 @@ impl Model {
         self.heat_gas.fill(0.0);
     }
 
-    /// Recomputes the derived cell view and the budgets from the state.
+    /// Recomputes the derived cell view and the budgets from the state, and the cells'
+    /// exchange slip (`w.slip`, A17) that the next step uses.
     fn refresh_view(&mut self) {
         let v = self.grid.cell_volume();
         let m = self.material;
@@ -872,8 +869,7 @@ impl Model {
         lap(&mut stages.particles_to_grid, &mut clock);
 
         // 2. Cell-local exchange, reaction and heat sources at the old pressure, with the
-        //    slip of the last step's faces (A17).
-        self.cell_slip();
+        //    slip of the last step's faces (A17; `w.slip`, kept by `refresh_view`).
         self.exchange(dt)?;
         lap(&mut stages.exchange, &mut clock);
 
@@ -1235,7 +1231,6 @@ impl Model {
             let ugx = w.ugx1[c] + if mg > floor { dt * w.momx[c] / mg } else { 0.0 };
             let ugy = w.ugy1[c] + if mg > floor { dt * w.momy[c] / mg } else { 0.0 };
             w.drag[c] = 0.0;
-            w.dcoef[c] = 0.0;
             w.kgs[c] = 0.0;
             if ms <= floor {
                 // No solid: the gas alone; a phantom solid velocity follows the gas.
@@ -1267,10 +1262,7 @@ impl Model {
             } else {
                 0.0
             };
-            w.dcoef[c] = d;
-            if self.params.drag_heating {
-                w.drag[c] = d;
-            }
+            w.drag[c] = d;
             if fixed {
                 // A fixed bed: infinite solid inertia.
                 w.uhsx[c] = 0.0;
@@ -1343,7 +1335,7 @@ impl Model {
                 bsv[c] = 0.0;
             } else {
                 let a = ms / dt;
-                let d = w.dcoef[c];
+                let d = w.drag[c];
                 let theta_s = (ms / (w.rho_s[c] * v)).clamp(0.0, 1.0);
                 uhs[c] = (a * us + d * u_wall) / (a + d);
                 bsv[c] = v * theta_s / (a + d);
@@ -1414,6 +1406,7 @@ impl Model {
         let (dx, dy) = (g.dx(), g.dy());
         let v = g.cell_volume();
         let m = self.material;
+        let drag_heating = self.params.drag_heating;
         let w = &mut self.w;
         let floor = MASS_FLOOR * v;
         // Cell pressure gradient from face pressures, one row at a time on row slices
@@ -1868,7 +1861,7 @@ impl Model {
                 };
                 // Work of the drag force at the end-of-step velocities (A16): exactly
                 // the kinetic energy the backward-Euler drag removes.
-                let dheat = if mg > floor && drag[i] > 0.0 {
+                let dheat = if drag_heating && mg > floor && drag[i] > 0.0 {
                     let sx = ugx - (uhsx[i] - beta_sx[i] * gpx[i]);
                     let sy = ugy - (uhsy[i] - beta_sy[i] * gpy[i]);
                     dt * drag[i] * (sx * sx + sy * sy)
