@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Independent reference implementation of the ignis coupling laws, written directly from
-MODEL.md (sections 2-5 and 7) with the documented decisions of docs/model.md:
+docs/equations.md (sections 2-5 and 7) with the documented decisions of docs/model.md:
 
   A2  hs^f = 1.4e6 J/kg
   A3  the regimes of (17) and (18) are selected by the solid temperature
@@ -14,6 +14,10 @@ relative. Standard library only.
 
 Usage: python3 tests/reference/laws_reference.py [--bin PATH_TO_IGNIS] [--tol 1e-9]
 Exit status 0 if every key agrees, 1 otherwise.
+
+With --emit-json it runs no binary and prints the reference values instead: a JSON list of
+{"state": {t_solid, t_gas, theta_g, slip, pressure}, "values": {key: value}}, one entry per
+state. The test tests/tests/laws_reference.rs compares that with ignis-laws.
 """
 
 import argparse
@@ -23,7 +27,7 @@ import os
 import subprocess
 import sys
 
-# MODEL.md section 7, SI.
+# docs/equations.md section 7, SI.
 Z = 5.5788e12
 E = 149000.0
 R0 = 8.31439
@@ -89,6 +93,22 @@ def nusselt(t, rg, u):
     return max(nu, 2.0)
 
 
+def drag_regime(t, th):
+    if t <= 293.0:
+        return "cold"
+    if t <= 453.0:
+        return "softening"
+    return "ergun" if th <= 0.8 else "wen_yu"
+
+
+def nusselt_regime(t):
+    if t <= 293.0:
+        return "cold"
+    if t <= 453.0:
+        return "decay"
+    return "linear" if t <= 473.0 else "convective"
+
+
 def reference(ts, tg, th, u, p):
     rs = rho_s(p, ts)
     rg = rho_g(p, tg)
@@ -122,7 +142,9 @@ def reference(ts, tg, th, u, p):
         "h_g": HGF + CPG * (tg - TF),
         "re_p": th * rg * abs(u) * DP / MUG,
         "re_p_nusselt": rg * abs(u) * DP / MUG,
+        "drag_regime": drag_regime(t_sel, th),
         "k_gs": kgs(t_sel, th, rg, u),
+        "nusselt_regime": nusselt_regime(t_sel),
         "nusselt": nu,
         "k_e": ke,
         "heat_exchange_to_solid": ke * (1.0 - th) * th * (tg - ts),
@@ -179,7 +201,16 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bin", default=os.environ.get("IGNIS_BIN", default_bin))
     ap.add_argument("--tol", type=float, default=1e-9)
+    ap.add_argument("--emit-json", action="store_true",
+                    help="print the reference values as JSON instead of running ignis")
     args = ap.parse_args()
+
+    if args.emit_json:
+        names = ("t_solid", "t_gas", "theta_g", "slip", "pressure")
+        out = [{"state": dict(zip(names, s)), "values": reference(*s)} for s in STATES]
+        json.dump(out, sys.stdout, indent=1)
+        print()
+        return 0
 
     worst = (0.0, None, None)
     failures = 0
@@ -190,6 +221,11 @@ def main():
         want = reference(ts, tg, th, u, p)
         for key, w in want.items():
             g = got[key]
+            if isinstance(w, str):
+                if g != w:
+                    print(f"FAIL {key} at {(ts, tg, th, u, p)}: ignis {g!r}, reference {w!r}")
+                    failures += 1
+                continue
             if g is None or not math.isfinite(w):
                 print(f"FAIL {key} at {(ts, tg, th, u, p)}: ignis {g}, reference {w}")
                 failures += 1

@@ -1,2 +1,9 @@
-//! End-to-end verification tests of ignis live in `tests/tests/`; this library holds
-//! helpers they share.
+//! Repository-wide tests of ignis. They live in `tests/tests/`:
+//!
+//! - `doc_references.rs`: no link or section reference in the repository points to a file,
+//!   heading or section that is not in it;
+//! - `laws_reference.rs`: every law of ignis-laws (the values `ignis laws --json` prints)
+//!   against the independent Python implementation `tests/reference/laws_reference.py`.
+//!
+//! The tests of each crate's own behaviour are in that crate's `tests/` directory. This
+//! library holds no code of its own.

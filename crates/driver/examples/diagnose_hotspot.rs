@@ -1,4 +1,4 @@
-//! Diagnosis of the §8.1 central hot spot (docs/ignition-diagnosis.md): the solver driven
+//! Diagnosis of the central hot spot of docs/equations.md §8.1 (docs/ignition-diagnosis.md): the solver driven
 //! like `ignis run` (A8 source on the centre cell, off at 1e-4 s), printing the budgets that
 //! separate *burnt* solid from solid *pushed out* through the open sides, and the state of the
 //! hot cell and its neighbours.

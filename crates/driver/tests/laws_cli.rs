@@ -1,6 +1,6 @@
-//! End-to-end tests of `ignis laws`: the JSON output against MODEL.md's formulas written
-//! out here (independently of ignis-laws), the table, the sweep CSV, the PNG plot, and
-//! exit code 2 with a clear message on bad arguments.
+//! End-to-end tests of `ignis laws`: the JSON output against the formulas of
+//! docs/equations.md written out here (independently of ignis-laws), the table, the sweep
+//! CSV, the PNG plot, and exit code 2 with a clear message on bad arguments.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -46,8 +46,8 @@ fn laws_json(ts: f64, tg: f64, th: f64, u: f64, p: f64) -> Value {
     serde_json::from_slice(&out.stdout).expect("stdout is not one JSON object")
 }
 
-/// MODEL.md §2–5, §7 with the decisions of docs/model.md (A2 hs^f = 1.4e6 J/kg, A3 solid
-/// temperature selects the regimes, A6 Ds = Ks/(eosA Cps) with Ks = 0.754 W/(m K), A7
+/// docs/equations.md §2–5, §7 with the decisions of docs/model.md (A2 hs^f = 1.4e6 J/kg,
+/// A3 solid temperature selects the regimes, A6 Ds = Ks/(eosA Cps) with Ks = 0.754 W/(m K), A7
 /// max(0, ·), β ≥ 2), written out from the text: returns (key, value) pairs.
 fn model(ts: f64, tg: f64, th: f64, u: f64, p: f64) -> Vec<(&'static str, f64)> {
     let (z, e, r0, cps) = (5.5788e12, 149_000.0, 8.31439, 1717.0);
@@ -193,7 +193,7 @@ fn json_has_the_required_keys_and_the_default_state() {
     assert_eq!(v["theta_g"], 0.02);
     assert_eq!(v["slip"], 0.0);
     assert_eq!(v["pressure"], 50.33e6);
-    // MODEL.md §7 check values.
+    // Check values of docs/equations.md §2.6.
     assert!((v["rho_s"].as_f64().unwrap() - 1838.06).abs() < 0.005);
     assert!((v["rho_g"].as_f64().unwrap() - 492.86).abs() < 0.005);
     assert!((v["elastic_wave_speed"].as_f64().unwrap() - 2959.0).abs() < 0.5);

@@ -683,8 +683,8 @@ impl BoundaryCondition {
 }
 
 /// A layer of cells next to a side in which the momentum and energy coupling between
-/// the phases (drag Kgs and heat exchange Ke) is multiplied by `factor` (MODEL.md §8.2,
-/// decision A9).
+/// the phases (drag Kgs and heat exchange Ke) is multiplied by `factor`
+/// (docs/equations.md §8.2, decision A9).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReducedCoupling {

@@ -16,7 +16,7 @@
 //! within 0.6 %; it jumps at 453 K (decision A4: 1.70e6 on the cold side, Ergun ≈ 1.70e9
 //! at θg = 0.02 on the hot side, kept as printed) and at θg = 0.8.
 //!
-//! Source: paper eq. (17), MODEL.md §4.
+//! Source: paper eq. (17), docs/equations.md §4.
 
 use serde::{Deserialize, Serialize};
 
@@ -111,7 +111,7 @@ impl Material {
     /// `self.regime_temperature(ts, tg)`), gas fraction `theta_g` in (0, 1), gas density
     /// `rho_g` in kg/m³, slip `ug − us` in m/s (magnitude used). Finite at zero slip
     /// (Re → 0 limit of Wen–Yu taken analytically). Grows as θg⁻² for θg → 0 (Ergun):
-    /// the caller caps it for vanishing gas. Source: paper eq. (17), MODEL.md §4.
+    /// the caller caps it for vanishing gas. Source: paper eq. (17), docs/equations.md §4.
     #[inline]
     pub fn drag_coefficient(&self, t_select: f64, theta_g: f64, rho_g: f64, slip: f64) -> f64 {
         let kgs = match self.drag_regime(t_select, theta_g) {

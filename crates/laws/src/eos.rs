@@ -1,7 +1,7 @@
 //! Equations of state (11), (12), their derivatives for the pressure solver, the elastic
 //! moduli and the solid longitudinal wave speed.
 //!
-//! Both phases share one pressure `p` (decision A1 of MODEL.md §9): the solid EOS is
+//! Both phases share one pressure `p` (decision A1 of docs/model.md): the solid EOS is
 //! evaluated at the gas pressure.
 
 use crate::Material;
@@ -9,7 +9,8 @@ use crate::Material;
 impl Material {
     /// Solid density, EOS (11): `ρs = (eosA + eosB·p) / (1 + βe (T − T0))`.
     ///
-    /// `p` in Pa, `t` in K, result in kg/m³. Source: paper eq. (11), constants MODEL.md §7.
+    /// `p` in Pa, `t` in K, result in kg/m³. Source: paper eq. (11), constants
+    /// docs/equations.md §7.
     /// PBX 9501 at 50.33 MPa, 300 K: 1838.06 kg/m³.
     #[inline]
     pub fn solid_density(&self, p: f64, t: f64) -> f64 {
@@ -39,7 +40,7 @@ impl Material {
 
     /// Gas density, EOS (12), ideal gas: `ρg = Bg·p / T`.
     ///
-    /// `p` in Pa, `t` in K, result in kg/m³. Source: paper eq. (12), `Bg` MODEL.md §7.
+    /// `p` in Pa, `t` in K, result in kg/m³. Source: paper eq. (12), `Bg` docs/equations.md §7.
     /// At 50.33 MPa, 300 K: 492.86 kg/m³.
     #[inline]
     pub fn gas_density(&self, p: f64, t: f64) -> f64 {
@@ -59,7 +60,7 @@ impl Material {
     }
 
     /// Solid longitudinal (P-wave) elastic speed `c_L = √((B + 4G/3) / ρs)`, m/s, for a
-    /// solid density `rho_s` in kg/m³ (MODEL.md §7; B and G from `Es`, `ν`).
+    /// solid density `rho_s` in kg/m³ (docs/equations.md §7; B and G from `Es`, `ν`).
     /// PBX 9501 at 1838.06 kg/m³: ≈ 2959 m/s (the physical P-wave speed; the solver's
     /// elastic CFL uses [`Material::solid_deviatoric_wave_speed`]).
     #[inline]

@@ -1,4 +1,4 @@
-//! Interphase exchange terms and their sign convention (decision A12 of MODEL.md §9).
+//! Interphase exchange terms and their sign convention (decision A12 of docs/model.md).
 //!
 //! Every exchange is returned as a [`Transfer`]: the rate gained by the solid and the rate
 //! gained by the gas, per unit volume of mixture, with `to_gas = −to_solid` exactly, so
@@ -109,7 +109,7 @@ pub fn burn_transfer(mdot: f64, us: [f64; 2], hs: f64) -> BurnTransfer {
 /// The solid gains `Q = (Tg − Ts) · cs cg/(cs + cg) · (1 − exp(−λ dt))`,
 /// `λ = k (cs + cg)/(cs cg)`: it never overshoots the common temperature
 /// `(cs Ts + cg Tg)/(cs + cg)`, however stiff `k` is, and conserves `cs Ts + cg Tg`.
-/// For the stiff exchange of DESIGN.md step 6 when the burn is not coupled in.
+/// For the stiff exchange (docs/exchange.md) when the burn is not coupled in.
 #[inline]
 pub fn relax_temperatures(cs: f64, cg: f64, k: f64, ts: f64, tg: f64, dt: f64) -> Transfer {
     let reduced = cs * cg / (cs + cg);

@@ -15,7 +15,7 @@
 //! while `0.03 Re' ≤ 2`, and at 293 K continuous only to the precision of its printed
 //! coefficients: the decay branch gives 9988.05 there, 0.12 % below 1e4.
 //!
-//! Source: paper eq. (18), MODEL.md §5.
+//! Source: paper eq. (18), docs/equations.md §5.
 
 use serde::{Deserialize, Serialize};
 
@@ -82,7 +82,7 @@ impl Material {
     /// Arguments: regime temperature `t_select` in K (decision A3), gas density `rho_g`
     /// in kg/m³, slip `ug − us` in m/s (magnitude used). With the default scale 1 the
     /// result is ≥ 2; a scale below 1 (reduced coupling) may take it below on purpose.
-    /// Source: paper eq. (18), MODEL.md §5.
+    /// Source: paper eq. (18), docs/equations.md §5.
     #[inline]
     pub fn nusselt(&self, t_select: f64, rho_g: f64, slip: f64) -> f64 {
         let nu = match self.nusselt_regime(t_select) {
@@ -102,7 +102,7 @@ impl Material {
     ///
     /// Arguments: regime temperature `t_select` in K, gas fraction `theta_g` in (0, 1),
     /// gas density `rho_g` in kg/m³, slip in m/s. Grows as 1/θg for θg → 0; the exchange
-    /// rate `Ke θs θg ΔT` stays finite. Source: paper eq. (18), MODEL.md §5.
+    /// rate `Ke θs θg ΔT` stays finite. Source: paper eq. (18), docs/equations.md §5.
     #[inline]
     pub fn heat_exchange_coefficient(
         &self,

@@ -1,5 +1,5 @@
-//! Physics laws of the ignis model (MODEL.md §2–5, §7): equations of state, drag,
-//! heat exchange and reaction, as pure functions of plain `f64` state on `Copy`
+//! Physics laws of the ignis model (docs/equations.md §2–5, §7): equations of state,
+//! drag, heat exchange and reaction, as pure functions of plain `f64` state on `Copy`
 //! parameter structs. No grid, no linear algebra, no I/O.
 //!
 //! Everything hangs off one parameter set, [`Material`] (default: PBX 9501, [`PBX9501`]),

@@ -1,5 +1,5 @@
-//! The material parameter set: every constant of MODEL.md §7 plus the values the paper
-//! leaves open (decisions A2, A3, A5, A6 of MODEL.md §9, written up in `docs/model.md`).
+//! The material parameter set: every constant of docs/equations.md §7 plus the values the
+//! paper leaves open (decisions A2, A3, A5, A6, written up in `docs/model.md`).
 //!
 //! A case file embeds a [`Material`]; `#[serde(default)]` means a RON case only names the
 //! fields it overrides, `deny_unknown_fields` turns a misspelt field into an error.
@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::LawError;
 
 /// Which temperature selects the regime of the drag law (17) and the Nusselt law (18)
-/// (decision A3 of MODEL.md §9: the paper does not say).
+/// (decision A3 of docs/model.md: the paper does not say).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum RegimeTemperature {
     /// The solid temperature `Ts` (default): the breakpoints 293/453/473 K describe the
@@ -21,10 +21,10 @@ pub enum RegimeTemperature {
 }
 
 /// Which temperature normalises α and β of the φ correction (15) (decision A13 of
-/// `docs/model.md`; not listed in MODEL.md §9).
+/// `docs/model.md`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum PhiNormalization {
-    /// As MODEL.md prints (15): `α = (Tg − Ts)/Ts`, `β = E (Tg − Ts)/(R0 Ts²)` (default).
+    /// As (15) is printed: `α = (Tg − Ts)/Ts`, `β = E (Tg − Ts)/(R0 Ts²)` (default).
     #[default]
     Solid,
     /// As in the large-activation-energy flame-speed correction the formula comes from
@@ -34,10 +34,10 @@ pub enum PhiNormalization {
 }
 
 /// Parameters of the two-phase explosive model; [`Default`] is PBX 9501 and its product
-/// gas (MODEL.md §7), converted to SI.
+/// gas (docs/equations.md §7), converted to SI.
 ///
 /// Every field is SI. "Source" names where the default comes from: "paper" is the table of
-/// MODEL.md §7 (the paper's appendix), "A*n*" a documented decision in `docs/model.md`.
+/// docs/equations.md §7 (the paper's appendix), "A*n*" a documented decision in `docs/model.md`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Material {
@@ -110,8 +110,8 @@ pub struct Material {
     pub phi_normalization: PhiNormalization,
 }
 
-/// PBX 9501 with its product gas 4N2 + 4H2O + 4CO: the paper's constants (MODEL.md §7) in
-/// SI and the documented decisions A2, A3, A5, A6.
+/// PBX 9501 with its product gas 4N2 + 4H2O + 4CO: the paper's constants
+/// (docs/equations.md §7) in SI and the documented decisions A2, A3, A5, A6.
 pub const PBX9501: Material = Material {
     arrhenius_z: 5.5788e12,
     activation_energy: 149_000.0,
@@ -234,13 +234,13 @@ impl Material {
         Ok(())
     }
 
-    /// Solid bulk modulus `B = Es / (3 (1 − 2ν))`, Pa (MODEL.md §7). PBX 9501: 1.1399e10.
+    /// Solid bulk modulus `B = Es / (3 (1 − 2ν))`, Pa (docs/equations.md §7). PBX 9501: 1.1399e10.
     #[inline]
     pub fn bulk_modulus(&self) -> f64 {
         self.youngs_modulus / (3.0 * (1.0 - 2.0 * self.poisson_ratio))
     }
 
-    /// Solid shear modulus `G = Es / (2 (1 + ν))`, Pa (MODEL.md §7). PBX 9501: 3.5202e9.
+    /// Solid shear modulus `G = Es / (2 (1 + ν))`, Pa (docs/equations.md §7). PBX 9501: 3.5202e9.
     #[inline]
     pub fn shear_modulus(&self) -> f64 {
         self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))

@@ -2,7 +2,7 @@
 //! correction φ (15) and the effective pore-burning rate (16), all in 1/s (mass fraction
 //! of the local solid burnt per second: `ṁ = θs ρs R`).
 //!
-//! Decisions (MODEL.md §9, `docs/model.md`):
+//! Decisions (docs/equations.md §9, `docs/model.md`):
 //! - A6: the solid thermal diffusivity `Ds = Ks / (ρs Cps)` is one material constant,
 //!   evaluated at the EOS reference density `eosA`; the default `Ks` makes
 //!   `Ds = 2.4e-7 m²/s`, which reproduces the paper's 650 K figures.
@@ -42,7 +42,7 @@ pub struct ReactionRates {
 
 impl Material {
     /// Arrhenius rate (2): `R_A(T) = Z exp(−E / (R0 T))`, 1/s, `t` in K.
-    /// Source: paper eq. (2), constants MODEL.md §7.
+    /// Source: paper eq. (2), constants docs/equations.md §7.
     #[inline]
     pub fn arrhenius_rate(&self, t: f64) -> f64 {
         self.arrhenius_z * (-self.activation_energy / (self.gas_constant_molar * t)).exp()

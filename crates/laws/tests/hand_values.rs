@@ -1,9 +1,9 @@
 //! Hand-checked values of every law: both sides of every breakpoint (293 K, 453 K, 473 K,
 //! θg = 0.8, Re = 1000), the documented jump at 453 K (decision A4), the derived check
-//! values of MODEL.md §7 and the paper's combustion-wave figures (decision A6).
+//! values of docs/equations.md §2.6, §7 and the paper's combustion-wave figures (decision A6).
 //!
-//! Expected values are paper numbers, hand-derived numbers, or MODEL.md's formulas
-//! written out here with literal constants — never outputs of the crate.
+//! Expected values are paper numbers, hand-derived numbers, or the formulas of
+//! docs/equations.md written out here with literal constants — never outputs of the crate.
 
 use ignis_laws::{DragRegime, Material, NusseltRegime, RegimeTemperature, PBX9501};
 
@@ -23,7 +23,7 @@ fn close(got: f64, want: f64, tol: f64) {
     );
 }
 
-// ---------------------------------------------------------------- §7 check values
+// ------------------------------------ check values of docs/equations.md §2.6, §7
 
 #[test]
 fn derived_check_values_of_model_section_7() {
@@ -234,7 +234,7 @@ fn heat_exchange_coefficient_by_hand() {
         6.0 * 0.05652 * 1e4 / (1e-8 * 0.02),
         1e-14,
     );
-    // 1.6956e13 W m⁻³ K⁻¹ at 300 K with θg = 0.02 (DESIGN.md: "1e12–1e13").
+    // 1.6924e13 W m⁻³ K⁻¹ at 300 K with θg = 0.02 (docs/equations.md §5: stiff exchange).
     let ke = M.heat_exchange_coefficient(300.0, 0.02, 492.86, 0.0);
     close(ke, 6.0 * 0.05652 * decay(300.0) / (1e-8 * 0.02), 1e-13);
     assert!(ke > 1e13 && ke < 2e13);

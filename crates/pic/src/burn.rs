@@ -1,4 +1,4 @@
-//! Burning: particle mass loss `ṁ = θs ρs R` (MODEL.md (1)) with positivity, and
+//! Burning: particle mass loss `ṁ = θs ρs R` (paper eq. (1)) with positivity, and
 //! deletion of spent particles, handing everything lost to the caller per cell.
 
 use rayon::prelude::*;

@@ -1,5 +1,5 @@
 //! Solid explosive on material points: particles, shape functions and the
-//! particle–grid transfers of MODEL.md §6 (the paper's equations (19)–(24)).
+//! particle–grid transfers of docs/equations.md §6 (the paper's equations (19)–(24)).
 //!
 //! This crate owns the Lagrangian side of the two-phase model: where the solid is,
 //! how fast it moves, its temperature and its deviatoric stress history. It knows
@@ -58,14 +58,14 @@
 //! atomics, no thread-count-dependent partition. See docs/numerics.md.
 //!
 //! # Conventions
-//! - Deviatoric stress is the 2-D deviator of MODEL.md §2 (nd = 2): `τ = (τxx, τxy, τyy)`
+//! - Deviatoric stress is the 2-D deviator of (7) (nd = 2): `τ = (τxx, τxy, τyy)`
 //!   with `τxx + τyy = 0` preserved by (22); τzz is identically zero and not stored.
 //! - Norm of the von Mises cap (23): `|τ| = √(τ:τ) = √(τxx² + τyy² + 2τxy²)`, compared with
 //!   `Y` directly. (The 3-D von Mises stress `√(3/2 s:s)` would correspond to a uniaxial
 //!   yield stress `√(3/2)·Y`.)
 //! - Temperature is carried per particle; the transfers move `m·T`, which is the enthalpy
 //!   up to the affine map (10) `h = h^f + Cp (T − T^f)`, so enthalpy is conserved with it.
-//! - Viscous stress of (6) with the dissipative sign `+μ2 tr(ε̇) I + 2μ dev(ε̇)` (MODEL.md
+//! - Viscous stress of (6) with the dissipative sign `+μ2 tr(ε̇) I + 2μ dev(ε̇)` (the paper
 //!   prints `−μ2 tr ε̇`, which would feed energy in; see [`stress::viscous`]).
 //! - Particle order is not stable: `burn` and `grid_to_particles` delete, remove and
 //!   re-sort particles. Per-particle arrays a caller keeps (e.g. for

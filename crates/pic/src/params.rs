@@ -39,9 +39,9 @@ fn check(field: &'static str, value: f64, ok: bool, problem: &'static str) -> Re
     }
 }
 
-/// The solid's constitutive parameters on the particles: MODEL.md (6), (7), (22), (23).
+/// The solid's constitutive parameters on the particles: the paper's (6), (7), (22), (23).
 ///
-/// Defaults are PBX 9501 (MODEL.md §7; `yield_stress` is decision A5, the same value as
+/// Defaults are PBX 9501 (docs/equations.md §7; `yield_stress` is decision A5, the same value as
 /// `ignis_laws::PBX9501`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

@@ -43,7 +43,7 @@ pub const N_COLUMNS: usize = 15;
 /// | `tau_xx`, `tau_xy`, `tau_yy` | Pa | deviatoric elastic stress τ of (7), (22) |
 /// | `strain_rate_xx`, `_xy`, `_yy` | 1/s | strain rate (21) of the last update |
 ///
-/// Plane strain, per unit depth. The stress carried is the 2-D deviator of MODEL.md
+/// Plane strain, per unit depth. The stress carried is the 2-D deviator of the paper's
 /// (7) with `nd = 2`: (22) keeps `τxx + τyy = 0` and gives `τzz ≡ 0`, so τzz is not
 /// stored (see the crate docs). The strain rate is kept because the viscous part of the
 /// stress (6) in the next force evaluation (24) needs it.

@@ -1,4 +1,4 @@
-//! Shape functions `S_pg` relating particles and grid nodes (MODEL.md §6).
+//! Shape functions `S_pg` relating particles and grid nodes (docs/equations.md §6).
 //!
 //! Every shape function here is a tensor product `S(x, y) = N(sx) · N(sy)` of a 1-D
 //! function of the scaled coordinate `s = (x − x0)/h` on the node lattice, with support

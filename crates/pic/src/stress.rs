@@ -1,7 +1,7 @@
 //! Pointwise solid-stress kernels: deviatoric update (22), von Mises cap (23) and the
 //! viscous part of (6). Tensors are symmetric 2-D, stored `[xx, xy, yy]`.
 //!
-//! Plane strain with the 2-D deviator of MODEL.md (nd = 2): `dev(ε̇) = ε̇ − ½ tr(ε̇) I₂`.
+//! Plane strain with the 2-D deviator of (7) (nd = 2): `dev(ε̇) = ε̇ − ½ tr(ε̇) I₂`.
 //! Starting from τ = 0, (22) keeps `τxx + τyy = 0` and τzz = 0, so only
 //! `(τxx, τxy, τyy)` are carried.
 
@@ -49,7 +49,7 @@ pub fn update_deviatoric(
 
 /// The viscous part of the solid stress (6), `μ2 tr(ε̇) I + 2μ (ε̇ − ½ tr(ε̇) I)` (Pa).
 ///
-/// Sign: MODEL.md prints `−[ps + μ2 tr ε̇] I`. With that sign the bulk term would *feed*
+/// Sign: the paper prints `−[ps + μ2 tr ε̇] I`. With that sign the bulk term would *feed*
 /// energy into the solid (`σ:ε̇ = −μ2 (tr ε̇)² < 0`) and amplify any expansion; the
 /// dissipative sign `+μ2 tr ε̇` (the viscous pressure is `−μ2 tr ε̇`) is used here. The
 /// dissipation `σ_v:ε̇ = μ2 (tr ε̇)² + 2μ |dev ε̇|²` is then never negative (tested).

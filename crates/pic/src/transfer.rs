@@ -1,4 +1,4 @@
-//! Particle ↔ grid transfers (MODEL.md §6, equations (19)–(24)) and the workspace
+//! Particle ↔ grid transfers (docs/equations.md §6, equations (19)–(24)) and the workspace
 //! [`Transfer`] that owns their scratch memory.
 
 use ignis_grid::{Boundaries, Cell, Field, Grid, Node, Side};

@@ -7,7 +7,7 @@
 //! `x = 0`; elsewhere `u* = u + Δt f/m` (explicit, update-stress-last). The grid extends
 //! one empty cell beyond `x = L` so that the free end is a free node.
 //!
-//! Modulus: the particles carry only the 2-D deviatoric stress of MODEL.md (nd = 2).
+//! Modulus: the particles carry only the 2-D deviatoric stress of (7) (nd = 2).
 //! Under uniaxial strain εxx, (22) gives `τxx = 2G (εxx − εxx/2) = G εxx`, so the
 //! longitudinal modulus of the strip is `M = G` (in the full model the isotropic part
 //! comes from the pressure and the EOS; the 3-D plane-strain value would be B + 4G/3).

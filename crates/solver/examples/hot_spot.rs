@@ -1,4 +1,4 @@
-//! The paper's central hot spot (MODEL.md §8.1) driven by the solver alone, with the
+//! The paper's central hot spot (docs/equations.md §8.1) driven by the solver alone, with the
 //! run-loop logic a driver needs (follow `dt_next`, halve on a rejected step). Prints a
 //! line every `--every` steps. Usage:
 //! `cargo run --release -p ignis-solver --example hot_spot -- [T_hot] [theta_g] [t_end]`.

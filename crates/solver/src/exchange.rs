@@ -1,5 +1,5 @@
-//! Cell-local implicit heat exchange and reaction (DESIGN.md "Recommended time step",
-//! step 6): one cell, one call per time step, no flow, pressure held fixed.
+//! Cell-local implicit heat exchange and reaction (docs/exchange.md; stage 2 of the step in
+//! docs/numerics.md): one cell, one call per time step, no flow, pressure held fixed.
 //!
 //! Owns: the stiff interphase heat exchange `Ke θs θg V (Tg − Ts)` (gained by the solid,
 //! lost by the gas, decision A12), the burn `ṁ = R Ms` with the new gas carrying the
@@ -686,7 +686,7 @@ fn validate_input(input: &ExchangeInput, dt: f64) -> Result<(), ExchangeError> {
 }
 
 /// Advances one cell over `dt` (s) through heat exchange, reaction and heat sources,
-/// at fixed pressure and without flow (DESIGN.md step 6); see the module documentation
+/// at fixed pressure and without flow; see the module documentation
 /// and `docs/exchange.md`.
 ///
 /// `Ke` and `R` come from `laws`, enthalpies (10), heat capacities, the solid EOS (11)

@@ -1,4 +1,4 @@
-//! The coupled two-phase time step of ignis (DESIGN.md "Recommended time step"):
+//! The coupled two-phase time step of ignis (docs/numerics.md "The coupled time step"):
 //! an MPM-ICE scheme with cell-centred pressure, gas mass, enthalpy and velocity, the
 //! solid on ignis-pic material points, an implicit pressure–velocity solve on faer
 //! sparse matrices, implicit drag, stiff cell-local exchange and reaction, and

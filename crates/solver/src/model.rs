@@ -836,8 +836,8 @@ impl Model {
         self.budgets.kinetic_energy = ke + t.kinetic_energy;
     }
 
-    /// Advances the model by `dt` seconds (one coupled step, DESIGN.md "Recommended time
-    /// step"). On error the state is unchanged.
+    /// Advances the model by `dt` seconds (one coupled step, docs/numerics.md "Stages
+    /// of one step of length Δt"). On error the state is unchanged.
     ///
     /// # Errors
     /// [`StepError`] for a rejected step: retry with a smaller Δt.

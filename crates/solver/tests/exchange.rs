@@ -11,7 +11,7 @@ use proptest::prelude::*;
 
 /// Pressure of the paper's experiments, Pa.
 const P0: f64 = 50.33e6;
-/// Cell size of the 21 × 21 grid of MODEL.md §8.1, m.
+/// Cell size of the 21 × 21 grid of docs/equations.md §8.1, m.
 const DX: f64 = 0.0254 / 21.0;
 
 /// A cell of volume DX² at pressure `p` with the EOS masses for `theta_g`.

@@ -1,5 +1,5 @@
 //! Expansion into a near vacuum: the symmetric double rarefaction ("123 problem", Toro
-//! §4.3.3, test 2) with the product gas of MODEL.md §7, driven so hard that the exact
+//! §4.3.3, test 2) with the product gas of docs/equations.md §7, driven so hard that the exact
 //! middle state has p*/p0 = 1e-8 (T* ≈ 0.006 T0).
 //!
 //! Checked: the run reaches the end at a time step set by the flow (no collapse), the gas

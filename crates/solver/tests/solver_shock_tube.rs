@@ -1,8 +1,8 @@
 //! Gas-only shock tube against the exact Riemann solution (issue 4 item 5).
 //!
-//! Left p = 1 MPa, T = 500 K; right p = 0.1 MPa, T = 400 K; the product gas of MODEL.md
-//! §7 (ideal, γ = Cpg/(Cpg − 1/Bg)); 1 m, diaphragm at 0.5 m, t = 0.5 ms (no wave
-//! reaches the walls at the ends).
+//! Left p = 1 MPa, T = 500 K; right p = 0.1 MPa, T = 400 K; the product gas of
+//! docs/equations.md §7 (ideal, γ = Cpg/(Cpg − 1/Bg)); 1 m, diaphragm at 0.5 m,
+//! t = 0.5 ms (no wave reaches the walls at the ends).
 
 mod common;
 

@@ -1,4 +1,4 @@
-//! The sliding plate of MODEL.md §8.2 (decision A9): the tangential gas velocity of the
+//! The sliding plate of docs/equations.md §8.2 (decision A9): the tangential gas velocity of the
 //! first cell layer is the plate's.
 //!
 //! 1. The paper's set-up (21 × 21 cells, adiabatic walls, the bottom a plate moving the

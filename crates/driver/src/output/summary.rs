@@ -1,4 +1,4 @@
-//! `summary.json`: the result of a run, with exactly the keys of DESIGN.md ("Interfaces").
+//! `summary.json`: the result of a run, with exactly the keys of docs/output.md.
 //!
 //! A finished run (exit 0) writes exactly the fifteen keys of [`SUMMARY_KEYS`]. A run that ends
 //! in a numerical failure (exit 3) writes the same fifteen keys, describing the state reached
