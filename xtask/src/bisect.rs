@@ -71,6 +71,12 @@ pub struct RunRecord {
     /// For a FAILED run, the diagnostic of the numerical failure.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub failure: Option<String>,
+    /// The run's thinned history (max solid temperature and burnt fraction against time),
+    /// when known: kept in the run cache for the study's history picture, left out of the
+    /// JSON report. `None` for FAILED runs and for cache entries written before histories
+    /// were kept.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub history: Option<ignis::run::RunTrace>,
 }
 
 /// Search settings.
@@ -454,6 +460,7 @@ mod tests {
                         wall_time_s: 0.0,
                         cached: false,
                         failure: (verdict == Verdict::Failed).then(|| "synthetic failure".into()),
+                        history: None,
                     }
                 })
                 .collect())
@@ -706,6 +713,7 @@ mod tests {
                         wall_time_s: 0.0,
                         cached: false,
                         failure: None,
+                        history: None,
                     }
                 })
                 .collect())

@@ -3,9 +3,15 @@
 //! A finished run is stored as one small JSON file named by the SHA-256 of everything
 //! that determines its result: the case text, the sorted `--set` overrides, the hot-spot
 //! temperature (its exact bits) and a `code` identity string (the caller passes the hash
-//! of the running executable, so that a rebuilt ignis never reuses a stale result).
+//! of the model's sources, so that changed model code never reuses a stale result).
 //! Files are written atomically (temporary file + rename), so a study killed mid-write
 //! leaves either the whole record or none.
+//!
+//! A record is a [`RunRecord`] in JSON, with the run's thinned history (`history`: time,
+//! max solid temperature, burnt fraction) for the study's history picture. Entries written
+//! before histories were kept have no `history` key: they are read as before (no history),
+//! and a study that draws histories (`cargo xtask critical-temp`) treats such an entry as a
+//! miss, runs it again and stores the record with its history in its place.
 
 use crate::bisect::RunRecord;
 use sha2::{Digest, Sha256};
@@ -132,6 +138,7 @@ mod tests {
                 wall_time_s: t / 11.0,
                 cached: false,
                 failure: None,
+                history: None,
             };
             let key = RunCache::key("case", &[], t, "exe");
             cache.put(&key, &rec).unwrap();
@@ -178,6 +185,7 @@ mod tests {
                         wall_time_s: 1.0,
                         cached: false,
                         failure: None,
+                        history: None,
                     };
                     cache.put(&key, &rec).unwrap();
                     out.push(rec);

@@ -3,6 +3,7 @@
 
 pub mod bisect;
 pub mod cache;
+pub mod plots;
 pub mod report;
 pub mod study;
 pub mod sweep;

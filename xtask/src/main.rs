@@ -35,6 +35,9 @@ struct StudyArgs {
     /// Ignore cached runs (results are still stored).
     #[arg(long)]
     no_cache: bool,
+    /// Folder of the run cache (default: target/xtask/cache of the repository).
+    #[arg(long, value_name = "DIR")]
+    cache_dir: Option<PathBuf>,
 }
 
 impl StudyArgs {
@@ -57,10 +60,14 @@ impl StudyArgs {
             overrides: self.sets.clone(),
             use_cache: !self.no_cache,
             verbose,
+            cache_dir: self.cache_dir.clone(),
+            need_history: false,
         }
     }
 }
 
+// Parsed once per process: the size of the largest variant does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum Command {
     /// Find the hot-spot temperature separating GO from NO GO for one case.
@@ -142,11 +149,39 @@ enum Command {
         /// Values as START:END:STEP.
         #[arg(long)]
         range: Option<String>,
-        /// Write a Slurm job array into DIR instead of running.
+        /// A temperature guessed NO GO for every value, K (saves bracketing rounds).
+        #[arg(long)]
+        lo: Option<f64>,
+        /// A temperature guessed GO for every value, K.
+        #[arg(long)]
+        hi: Option<f64>,
+        /// Write a Slurm job array into DIR instead of running (refused if DIR holds a
+        /// sweep, unless --force).
         #[arg(long, value_name = "DIR")]
         emit_slurm: Option<PathBuf>,
+        /// Replace the sweep in the --emit-slurm DIR (its reports, runs and logs removed).
+        #[arg(long, requires = "emit_slurm")]
+        force: bool,
+        /// The xtask executable the Slurm tasks run (default: this one).
+        #[arg(long, value_name = "PATH", requires = "emit_slurm")]
+        binary: Option<PathBuf>,
+        /// Slurm wall-time limit per task, e.g. 2:00:00 or 1-00:00:00.
+        #[arg(long, requires = "emit_slurm")]
+        time: Option<String>,
+        /// Slurm memory per task, e.g. 4G.
+        #[arg(long, requires = "emit_slurm")]
+        mem: Option<String>,
+        /// Slurm partition.
+        #[arg(long, requires = "emit_slurm")]
+        partition: Option<String>,
+        /// Slurm account.
+        #[arg(long, requires = "emit_slurm")]
+        account: Option<String>,
+        /// At most this many Slurm tasks at once.
+        #[arg(long, value_name = "N", requires = "emit_slurm")]
+        max_parallel: Option<usize>,
         /// Output folder of a local sweep (default: under target/xtask/sweeps/).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "emit_slurm")]
         out: Option<PathBuf>,
         #[command(flatten)]
         study: StudyArgs,
@@ -185,13 +220,33 @@ fn run(cli: Cli) -> Result<()> {
             report,
             out,
         } => {
-            let settings = args.settings(lo, hi, true);
+            let mut settings = args.settings(lo, hi, true);
+            settings.need_history = true;
             let pool = study::pool(settings.search.jobs)?;
             let rep = study::critical_temperature(&case, &settings, &pool)?;
             let path =
                 report.unwrap_or_else(|| study::default_report_path(&case, &settings.overrides));
             study::write_report(&path, &rep)?;
             println!("report: {}", path.display());
+            let loaded = ignis::run::load_case(&case, &settings.overrides)
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            let png = study::histories_path(&path);
+            let name = case.file_stem().map_or_else(
+                || case.display().to_string(),
+                |s| s.to_string_lossy().into(),
+            );
+            let drawn = xtask::plots::draw_study_histories(
+                &png,
+                &name,
+                1.0 - loaded.case.verdict.solid_fraction,
+                &rep,
+            )?;
+            println!(
+                "histories: {} ({} GO, {} NO GO runs drawn)",
+                png.display(),
+                drawn.go,
+                drawn.no_go
+            );
             if let Some(dir) = out {
                 study::run_with_output(&case, &settings.overrides, rep.go_k, &dir)?;
             }
@@ -228,7 +283,16 @@ fn run(cli: Cli) -> Result<()> {
             param,
             values,
             range,
+            lo,
+            hi,
             emit_slurm,
+            force,
+            binary,
+            time,
+            mem,
+            partition,
+            account,
+            max_parallel,
             out,
             study: args,
         } => {
@@ -243,22 +307,44 @@ fn run(cli: Cli) -> Result<()> {
             }
             let case_abs =
                 std::fs::canonicalize(&case).with_context(|| format!("{}", case.display()))?;
-            let manifest = sweep::Manifest {
+            let mut manifest = sweep::Manifest {
                 case: case_abs,
                 param: param.clone(),
                 values,
                 overrides: args.sets.clone(),
                 tol_k: args.tol,
+                lo_k: lo,
+                hi_k: hi,
                 jobs: args.jobs(),
-                repo_root: study::repo_root(),
+                binary: None,
+                slurm: sweep::SlurmOptions {
+                    time,
+                    mem,
+                    partition,
+                    account,
+                    max_parallel,
+                },
             };
             match emit_slurm {
                 Some(dir) => {
-                    sweep::emit_slurm(&dir, &manifest)
-                        .with_context(|| format!("writing {}", dir.display()))?;
+                    if args.cache_dir.is_some() || args.no_cache {
+                        bail!("--cache-dir and --no-cache are for local runs: each Slurm task has its own cache in DIR/runs/task-K/cache");
+                    }
+                    let bin = match binary {
+                        Some(b) => b,
+                        None => std::env::current_exe().context("finding this executable")?,
+                    };
+                    let bin = std::fs::canonicalize(&bin)
+                        .with_context(|| format!("--binary {}", bin.display()))?;
+                    if !bin.is_file() {
+                        bail!("--binary {}: not a file", bin.display());
+                    }
+                    manifest.binary = Some(bin.clone());
+                    sweep::emit_slurm(&dir, &manifest, force)?;
                     println!(
-                        "wrote {} tasks to {}: submit with `sbatch {}`, then `cargo xtask gather {}`",
+                        "wrote {} tasks running {} to {}: submit with `sbatch {}`, then `cargo xtask gather {}` (keep that executable unchanged until the array has run: copy it and give --binary to rebuild meanwhile)",
                         manifest.values.len(),
+                        bin.display(),
                         dir.display(),
                         dir.join("sweep.sbatch").display(),
                         dir.display()
@@ -275,7 +361,7 @@ fn run(cli: Cli) -> Result<()> {
                             .join("sweeps")
                             .join(format!("{stem}-{param}"))
                     });
-                    tasks::sweep_local(&dir, &manifest, &args.settings(None, None, true))
+                    tasks::sweep_local(&dir, &manifest, &args.settings(lo, hi, true))
                 }
             }
         }

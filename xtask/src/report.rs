@@ -105,6 +105,7 @@ mod tests {
                 wall_time_s: 1.5,
                 cached: false,
                 failure: None,
+                history: None,
             },
             RunRecord {
                 temperature_k: 599.5,
@@ -113,6 +114,7 @@ mod tests {
                 wall_time_s: 0.75,
                 cached: true,
                 failure: None,
+                history: None,
             },
         ];
         let study = Study {

@@ -44,6 +44,11 @@ pub struct StudySettings {
     pub use_cache: bool,
     /// Print one line per run.
     pub verbose: bool,
+    /// The run cache's folder (`None`: `target/xtask/cache` of the repository).
+    pub cache_dir: Option<PathBuf>,
+    /// Whether the study needs every run's history (for its history picture): a cached
+    /// run without one (stored before histories were kept) is then run again.
+    pub need_history: bool,
 }
 
 /// Runs the case at a batch of hot-spot temperatures in parallel, in-process.
@@ -52,13 +57,18 @@ struct CaseEvaluator<'a> {
     cache: RunCache,
     code: String,
     pool: &'a rayon::ThreadPool,
+    need_history: bool,
 }
 
 impl CaseEvaluator<'_> {
     fn run_one(&self, t: f64) -> Result<RunRecord, SearchError> {
         let key = RunCache::key(&self.loaded.source, &self.loaded.overrides, t, &self.code);
         if let Some(rec) = self.cache.get(&key) {
-            return Ok(rec);
+            // A FAILED run has no history to keep; any other entry without one is from
+            // before histories were kept: a miss when the study draws them.
+            if !self.need_history || rec.history.is_some() || rec.verdict == Verdict::Failed {
+                return Ok(rec);
+            }
         }
         let err = |message: String| SearchError::Run {
             temperature: t,
@@ -78,6 +88,7 @@ impl CaseEvaluator<'_> {
         );
         let rec = match result {
             Ok(outcome) => {
+                let history = Some(outcome.trace);
                 let s = outcome.summary;
                 RunRecord {
                     temperature_k: t,
@@ -89,6 +100,7 @@ impl CaseEvaluator<'_> {
                     wall_time_s: started.elapsed().as_secs_f64(),
                     cached: false,
                     failure: None,
+                    history,
                 }
             }
             // A numerical failure is a result of the model at this temperature: the run
@@ -100,6 +112,7 @@ impl CaseEvaluator<'_> {
                 wall_time_s: started.elapsed().as_secs_f64(),
                 cached: false,
                 failure: Some(e.to_string()),
+                history: None,
             },
             Err(other) => return Err(err(other.to_string())),
         };
@@ -143,9 +156,16 @@ pub fn critical_temperature(
     }
     let mut eval = CaseEvaluator {
         loaded: &loaded,
-        cache: RunCache::new(xtask_dir().join("cache"), settings.use_cache),
+        cache: RunCache::new(
+            settings
+                .cache_dir
+                .clone()
+                .unwrap_or_else(|| xtask_dir().join("cache")),
+            settings.use_cache,
+        ),
         code: code_identity(),
         pool,
+        need_history: settings.need_history,
     };
     let verbose = settings.verbose;
     let study = find_tc(&settings.search, &mut eval, &mut |r| {
@@ -245,13 +265,34 @@ pub fn run_with_output(case: &Path, overrides: &[String], t: f64, dir: &Path) ->
     Ok(())
 }
 
-/// Writes `report` as pretty JSON to `path` (creating its folder).
+/// Writes `report` as pretty JSON to `path` (creating its folder), without the runs'
+/// histories (they stay in the run cache and go into the history picture).
 pub fn write_report(path: &Path, report: &StudyReport) -> Result<()> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    std::fs::write(path, serde_json::to_string_pretty(report)?)
-        .with_context(|| format!("writing {}", path.display()))
+    let mut bare = report.clone();
+    for r in &mut bare.runs {
+        r.history = None;
+    }
+    // Atomically (temporary file + rename): `gather` may read reports while tasks run.
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp"));
+    std::fs::write(&tmp, serde_json::to_string_pretty(&bare)?)
+        .with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))
+}
+
+/// The history picture's path of the report at `report`: `<stem>-histories.png` beside it.
+pub fn histories_path(report: &Path) -> PathBuf {
+    let stem = report
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "report".into());
+    report.with_file_name(format!("{stem}-histories.png"))
 }
 
 /// The default report path of a study of `case` with `overrides`.
@@ -264,4 +305,53 @@ pub fn default_report_path(case: &Path, overrides: &[String]) -> PathBuf {
     xtask_dir()
         .join("reports")
         .join(format!("critical-temp-{stem}-{}.json", &key[..12]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A cache entry written before histories were kept (no `history` key) is used as it
+    /// is by studies that draw no histories, and is a miss for one that does (the run is
+    /// repeated and stored with its history).
+    #[test]
+    fn entries_without_history_are_misses_only_when_histories_are_needed() {
+        let tmp = tempfile::tempdir().unwrap();
+        let case = repo_root().join("cases").join("hotspot-coarse.ron");
+        let loaded = load_case(&case, &["end_time=2e-4"]).unwrap();
+        let pool = pool(1).unwrap();
+        let t = 700.0;
+        let code = code_identity();
+        let key = RunCache::key(&loaded.source, &loaded.overrides, t, &code);
+        // An old entry, as the JSON of the earlier format (and a verdict no run would give
+        // here, so that a reused entry is told from a rerun).
+        let old = format!(
+            r#"{{"temperature_k": {t:?}, "verdict": "GO", "ignition_time_s": 1e-4, "wall_time_s": 3.0, "cached": false}}"#
+        );
+        std::fs::write(tmp.path().join(format!("{key}.json")), old).unwrap();
+        let eval = |need_history| CaseEvaluator {
+            loaded: &loaded,
+            cache: RunCache::new(tmp.path(), true),
+            code: code.clone(),
+            pool: &pool,
+            need_history,
+        };
+        let reused = eval(false).run_one(t).unwrap();
+        assert!(reused.cached && reused.history.is_none());
+        assert_eq!(reused.verdict, Verdict::Go);
+
+        let rerun = eval(true).run_one(t).unwrap();
+        assert!(!rerun.cached);
+        assert_eq!(
+            rerun.verdict,
+            Verdict::NoGo,
+            "700 K for 0.2 ms does not ignite"
+        );
+        let h = rerun.history.as_ref().expect("a fresh run has its history");
+        assert_eq!(h.time_s.last().copied(), Some(2e-4));
+        // Stored in place of the old entry, with its history.
+        let back = RunCache::new(tmp.path(), true).get(&key).unwrap();
+        assert_eq!(back.history, rerun.history);
+        assert_eq!(back.verdict, Verdict::NoGo);
+    }
 }

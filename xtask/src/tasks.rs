@@ -60,7 +60,7 @@ fn today() -> String {
     ignis::output::now_iso8601()
 }
 
-/// The six paper cases: file, paper Tc where MODEL.md gives it.
+/// The six paper cases: file, paper Tc where the paper gives it (docs/equations.md §8).
 const PAPER_CASES: [(&str, Option<f64>); 6] = [
     ("hotspot-2pct.ron", Some(599.0)),
     ("hotspot-5pct.ron", Some(584.0)),
@@ -188,7 +188,10 @@ pub fn paper(settings: &StudySettings, pictures: bool) -> Result<()> {
             "\n**{anomalies} non-monotone GO/NO-GO pair(s) were found; see the JSON reports.**"
         );
     }
-    let _ = writeln!(s, "\n### Qualitative findings (MODEL.md §8.1, §8.2)\n");
+    let _ = writeln!(
+        s,
+        "\n### Qualitative findings (docs/equations.md §8.1, §8.2)\n"
+    );
     let _ = writeln!(s, "| finding of the paper | expected | ours | agrees |");
     let _ = writeln!(s, "|---|---|---|---|");
     let checks = [
@@ -791,44 +794,46 @@ pub fn sweep_local(dir: &Path, m: &Manifest, settings: &StudySettings) -> Result
     gather(dir)
 }
 
-/// `cargo xtask gather DIR`.
+/// `cargo xtask gather DIR`: prints the table of the finished tasks and the progress line
+/// (`k of N tasks finished, missing: …`), and writes `DIR/sweep.md` and, if a task has
+/// finished, `DIR/sweep.png`. A partial sweep is not an error.
 pub fn gather(dir: &Path) -> Result<()> {
     let (m, rows) = sweep::gather(dir).map_err(anyhow::Error::msg)?;
     let found = rows.iter().filter(|r| r.report.is_some()).count();
-    if found == 0 {
-        bail!(
-            "{}: no reports yet (expected {} under reports/)",
-            dir.display(),
-            rows.len()
-        );
-    }
     let table = sweep::table(&m.param, &rows);
+    let progress = sweep::progress(dir, &m.param, &rows);
     let png = dir.join("sweep.png");
-    draw_sweep(&png, &m.param, &rows)?;
+    let drawn = found > 0 && draw_sweep(&png, &m.param, &rows)?;
+    let picture = if drawn {
+        "\n![Tc](sweep.png)\n"
+    } else {
+        let _ = fs::remove_file(&png);
+        ""
+    };
     let md = format!(
-        "# Tc against `{}` ({})\n\n{table}\n![Tc]({})\n",
+        "# Tc against `{}` ({})\n\n{progress}.\n\n{table}{picture}",
         m.param,
         m.case.display(),
-        "sweep.png"
     );
-    fs::write(dir.join("sweep.md"), md)?;
+    fs::write(dir.join("sweep.md"), md)
+        .with_context(|| format!("writing {}", dir.join("sweep.md").display()))?;
     print!("{table}");
-    if found < rows.len() {
-        eprintln!(
-            "warning: {} of {} reports are missing",
-            rows.len() - found,
-            rows.len()
+    println!("{progress}");
+    if drawn {
+        println!(
+            "wrote {} and {}",
+            dir.join("sweep.md").display(),
+            png.display()
         );
+    } else {
+        println!("wrote {}", dir.join("sweep.md").display());
     }
-    println!(
-        "wrote {} and {}",
-        dir.join("sweep.md").display(),
-        png.display()
-    );
     Ok(())
 }
 
-fn draw_sweep(path: &Path, param: &str, rows: &[SweepRow]) -> Result<()> {
+/// Draws Tc against the swept value; `false` (nothing drawn) when no finished task has a
+/// numeric value.
+fn draw_sweep(path: &Path, param: &str, rows: &[SweepRow]) -> Result<bool> {
     ignis::plotting::ensure_font();
     let font = ignis::plotting::FONT_FAMILY;
     let pts: Vec<(f64, f64)> = rows
@@ -836,7 +841,7 @@ fn draw_sweep(path: &Path, param: &str, rows: &[SweepRow]) -> Result<()> {
         .filter_map(|r| Some((r.value.parse::<f64>().ok()?, r.report.as_ref()?.tc_k)))
         .collect();
     if pts.is_empty() {
-        bail!("no numeric sweep values to plot");
+        return Ok(false);
     }
     let (x0, x1) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| {
         (a.0.min(p.0), a.1.max(p.0))
@@ -865,7 +870,7 @@ fn draw_sweep(path: &Path, param: &str, rows: &[SweepRow]) -> Result<()> {
     )))?;
     chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, BLUE.filled())))?;
     root.present()?;
-    Ok(())
+    Ok(true)
 }
 
 /// `cargo xtask bench`: criterion benchmarks, then end-to-end timings, written into the
@@ -952,6 +957,8 @@ pub fn bench(criterion: bool) -> Result<()> {
         overrides: vec![],
         use_cache: false,
         verbose: true,
+        cache_dir: None,
+        need_history: false,
     };
     let pool = study::pool(jobs)?;
     let rep = study::critical_temperature(&case, &settings, &pool)?;

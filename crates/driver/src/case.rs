@@ -145,6 +145,33 @@ pub enum Region {
         /// Top edge (m).
         y1: f64,
     },
+    /// Every cell whose centre lies in the rectangle of size `size` (m) centred on `centre`
+    /// (m, domain coordinates): a region given in metres, which stays put and keeps its size
+    /// when the grid changes (e.g. `Box(centre: (0.0127, 0.0127), size: (1.2e-3, 1.2e-3))`
+    /// is the centre cell on 21 × 21 cells of a 25.4 mm square and the four centre cells on
+    /// 42 × 42). It must lie in the domain and contain at least one cell centre.
+    Box {
+        /// Centre `(x, y)` (m).
+        centre: [f64; 2],
+        /// Width and height `(w, h)` (m), > 0.
+        size: [f64; 2],
+    },
+}
+
+impl Region {
+    /// The region as a rectangle `(x0, y0, x1, y1)` in metres, if it is given in metres.
+    pub fn rectangle(&self) -> Option<(f64, f64, f64, f64)> {
+        match *self {
+            Region::Cell { .. } => None,
+            Region::Rect { x0, y0, x1, y1 } => Some((x0, y0, x1, y1)),
+            Region::Box { centre, size } => Some((
+                centre[0] - 0.5 * size[0],
+                centre[1] - 0.5 * size[1],
+                centre[0] + 0.5 * size[0],
+                centre[1] + 0.5 * size[1],
+            )),
+        }
+    }
 }
 
 fn default_heating_time() -> f64 {
@@ -191,6 +218,11 @@ pub struct OutputSpec {
     /// Interval between checkpoints for `--resume` (s of simulated time), > 0; a checkpoint
     /// is written after the first step that reaches each multiple. Default 1e-3.
     pub checkpoint_interval: f64,
+    /// VTK files for ParaView written with each field record (`particles.pvd` +
+    /// `vtk/particles_NNNNNN.vtu`, and with `all` also `fields.pvd` + `vtk/fields_NNNNNN.vti`):
+    /// `none`, `particles` or `all`. Default `none`.
+    #[serde(default)]
+    pub vtk: crate::output::vtk::VtkOutput,
 }
 
 impl Default for OutputSpec {
@@ -202,6 +234,7 @@ impl Default for OutputSpec {
             particles: true,
             history_every: 10,
             checkpoint_interval: 1e-3,
+            vtk: crate::output::vtk::VtkOutput::None,
         }
     }
 }
@@ -257,6 +290,23 @@ pub struct VerdictSpec {
     /// Stop the run as soon as the verdict is GO (it cannot change afterwards).
     /// Default true.
     pub stop_on_go: bool,
+    /// Which solid the criterion counts. Default `total` (the paper's: all the solid).
+    pub basis: VerdictBasis,
+}
+
+/// The solid the GO criterion counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VerdictBasis {
+    /// All the solid: GO once `1 − solid_fraction` of the initial solid has been consumed
+    /// (the paper's criterion). A hot spot that holds that much solid meets it on its own,
+    /// without any spread; [`Case::warnings`] says so.
+    #[default]
+    Total,
+    /// Only the solid outside the hot-spot cells: GO once the solid in the cells that are not
+    /// heated (plus what left through open sides) is below `solid_fraction` of its initial
+    /// mass, so the hot spot's own burning never counts, whatever its size.
+    OutsideHotSpots,
 }
 
 impl Default for VerdictSpec {
@@ -264,6 +314,7 @@ impl Default for VerdictSpec {
         Self {
             solid_fraction: 0.98,
             stop_on_go: true,
+            basis: VerdictBasis::Total,
         }
     }
 }
@@ -287,12 +338,22 @@ fn region_errors(v: &mut Validator, path: &str, region: &Region, g: &GridSpec) {
     match *region {
         Region::Cell { i, j } => v.check(i < g.nx && j < g.ny, path, || {
             format!(
-                "cell ({i}, {j}) is outside the grid: valid i is 0..={}, j is 0..={}",
+                "cell ({i}, {j}) is outside the grid: valid i is 0..={}, j is 0..={} \
+                 (a region in metres, `Box(centre: (x, y), size: (w, h))`, stays put when the grid changes)",
                 g.nx.saturating_sub(1),
                 g.ny.saturating_sub(1)
             )
         }),
-        Region::Rect { x0, y0, x1, y1 } => {
+        Region::Box { size, .. } if !(size[0] > 0.0 && size[1] > 0.0) => {
+            v.check(false, path, || {
+                format!(
+                    "size ({}, {}) m: width and height must be > 0",
+                    size[0], size[1]
+                )
+            });
+        }
+        Region::Rect { .. } | Region::Box { .. } => {
+            let (x0, y0, x1, y1) = region.rectangle().expect("a region in metres");
             let inside = |x: f64, l: f64| x.is_finite() && (0.0..=l).contains(&x);
             if !(inside(x0, g.lx) && inside(x1, g.lx) && inside(y0, g.ly) && inside(y1, g.ly)) {
                 v.check(false, path, || {
@@ -304,7 +365,13 @@ fn region_errors(v: &mut Validator, path: &str, region: &Region, g: &GridSpec) {
             } else if x1 <= x0 || y1 <= y0 {
                 v.check(false, path, || "needs x1 > x0 and y1 > y0".into());
             } else if region_cells(region, g).is_empty() {
-                v.check(false, path, || "contains no cell centre".into());
+                v.check(false, path, || {
+                    format!(
+                        "contains no cell centre (the cells are {:e} m × {:e} m, their centres at odd multiples of half of that)",
+                        g.lx / g.nx as f64,
+                        g.ly / g.ny as f64
+                    )
+                });
             }
         }
     }
@@ -320,7 +387,8 @@ pub fn region_cells(region: &Region, g: &GridSpec) -> Vec<usize> {
                 Vec::new()
             }
         }
-        Region::Rect { x0, y0, x1, y1 } => {
+        Region::Rect { .. } | Region::Box { .. } => {
+            let (x0, y0, x1, y1) = region.rectangle().expect("a region in metres");
             let (dx, dy) = (g.lx / g.nx as f64, g.ly / g.ny as f64);
             let mut cells = Vec::new();
             for j in 0..g.ny {
@@ -502,6 +570,41 @@ impl Case {
         v.finish()
     }
 
+    /// The cells of all hot spots (cell indices `i + nx·j`), sorted, each once.
+    pub fn hot_spot_cells_all(&self) -> Vec<usize> {
+        let mut all: Vec<usize> = (0..self.hot_spots.len())
+            .flat_map(|k| self.hot_spot_cells(k))
+            .collect();
+        all.sort_unstable();
+        all.dedup();
+        all
+    }
+
+    /// Problems of a valid case that do not stop it but may not be what is meant, one
+    /// sentence each: a hot spot holding at least `1 − verdict.solid_fraction` of the solid
+    /// with `verdict.basis: total` (its own burning is GO without any spread).
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.verdict.basis == VerdictBasis::Total && !self.hot_spots.is_empty() {
+            // Solid volume per cell, 1 − θg (the solid density is uniform initially).
+            let cells = self.initial_cells();
+            let solid: Vec<f64> = cells.iter().map(|c| 1.0 - c.theta_g).collect();
+            let total: f64 = solid.iter().sum();
+            let hot: f64 = self.hot_spot_cells_all().iter().map(|&c| solid[c]).sum();
+            let need = 1.0 - self.verdict.solid_fraction;
+            if total > 0.0 && hot >= need * total {
+                out.push(format!(
+                    "verdict: the hot-spot cells hold {:.2} % of the solid, at least the {:.2} % \
+                     whose consumption is GO: the hot spot burning on its own is GO without any spread; \
+                     `verdict: (basis: outside_hot_spots)` counts only the solid outside it",
+                    100.0 * hot / total,
+                    100.0 * need
+                ));
+            }
+        }
+        out
+    }
+
     /// The cells of hot spot `k` (cell indices `i + nx·j`).
     ///
     /// # Panics
@@ -546,4 +649,77 @@ fn check_theta(v: &mut Validator, path: &str, x: f64) {
     v.check(x > 0.0 && x <= 1.0, path, || {
         format!("must be in (0, 1) (or exactly 1 for a cell without solid), got {x}")
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid(n: usize) -> GridSpec {
+        GridSpec {
+            nx: n,
+            ny: n,
+            lx: 0.0254,
+            ly: 0.0254,
+        }
+    }
+
+    /// A box in metres covers the same area on every grid: the centre cell of 21², the four
+    /// centre cells of 42², the nine of 63² (a cell index would move off-centre instead).
+    #[test]
+    fn a_box_in_metres_stays_put_when_the_grid_changes() {
+        let w = 0.0254 / 21.0;
+        let b = Region::Box {
+            centre: [0.0127, 0.0127],
+            size: [w, w],
+        };
+        for (n, expect) in [(21usize, 1usize), (42, 4), (63, 9), (11, 1)] {
+            let cells = region_cells(&b, &grid(n));
+            assert_eq!(cells.len(), expect, "{n}²: {cells:?}");
+            // Every chosen cell centre is inside the box, and their mean is its centre.
+            let dx = 0.0254 / n as f64;
+            let (mut sx, mut sy) = (0.0, 0.0);
+            for &c in &cells {
+                let (xc, yc) = (
+                    (c % n) as f64 * dx + 0.5 * dx,
+                    (c / n) as f64 * dx + 0.5 * dx,
+                );
+                assert!((xc - 0.0127).abs() <= 0.5 * w && (yc - 0.0127).abs() <= 0.5 * w);
+                sx += xc;
+                sy += yc;
+            }
+            let k = cells.len() as f64;
+            assert!((sx / k - 0.0127).abs() < 1e-12 && (sy / k - 0.0127).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_box_without_cell_centres_or_outside_the_domain_is_rejected() {
+        let mut v = Validator::new();
+        let tiny = Region::Box {
+            centre: [0.0, 0.0127],
+            size: [1e-5, 1e-5],
+        };
+        region_errors(&mut v, "hot_spots[0].region", &tiny, &grid(21));
+        let zero = Region::Box {
+            centre: [0.0127, 0.0127],
+            size: [0.0, 1e-3],
+        };
+        region_errors(&mut v, "hot_spots[1].region", &zero, &grid(21));
+        let errors = v.finish().unwrap_err();
+        assert_eq!(errors.len(), 2, "{errors:?}");
+        assert!(
+            errors[0].message.contains("must lie in the domain"),
+            "{errors:?}"
+        );
+        assert!(errors[1].message.contains("must be > 0"), "{errors:?}");
+        let mut v = Validator::new();
+        let between = Region::Box {
+            centre: [0.0127 + 0.0254 / 42.0, 0.0127],
+            size: [1e-5, 1e-5],
+        };
+        region_errors(&mut v, "r", &between, &grid(21));
+        let e = v.finish().unwrap_err();
+        assert!(e[0].message.contains("contains no cell centre"), "{e:?}");
+    }
 }

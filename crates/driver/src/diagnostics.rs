@@ -60,9 +60,35 @@ impl InputError {
     }
 }
 
-/// Parses RON text into `T`, reporting errors as [`InputError`] at ron's position.
+/// Parses RON text into `T`, reporting errors as [`InputError`] at ron's position, with the
+/// field being read there and what a valid value looks like.
 pub fn parse_ron<T: DeserializeOwned>(file: &str, source: &str) -> Result<T, InputError> {
-    ron::from_str(source).map_err(|e| InputError::from_ron(file, &e))
+    ron::from_str(source).map_err(|e| {
+        let mut ie = InputError::from_ron(file, &e);
+        let p = e.span.start;
+        if let Some(path) = path_at(source, p.line, p.col.max(1)) {
+            ie.message = format!("{path}: {}", ie.message);
+        }
+        if let Some(hint) = value_hint(&e.code) {
+            ie.message = format!("{}; valid: {hint}", ie.message);
+        }
+        ie
+    })
+}
+
+/// What a valid value looks like, for ron's type errors that do not say it themselves.
+fn value_hint(code: &ron::Error) -> Option<&'static str> {
+    use ron::Error as E;
+    Some(match code {
+        E::IntegerOutOfBounds => "a whole number >= 0 that fits the field, e.g. `21`",
+        E::ExpectedInteger => "a whole number, e.g. `21`",
+        E::ExpectedFloat => "a number, e.g. `650.0` or `1e-4`",
+        E::ExpectedBoolean => "`true` or `false`",
+        E::ExpectedString | E::ExpectedStringEnd => "a string in double quotes",
+        E::ExpectedArray | E::ExpectedArrayEnd => "a list `[ ... ]`",
+        E::ExpectedOption => "`Some(value)` or `None`, e.g. `Some(1e-6)`",
+        _ => return None,
+    })
 }
 
 /// A semantic error of an input value: which field and what would be valid.
@@ -208,6 +234,51 @@ pub fn locate_path(source: &str, path: &str) -> Option<(usize, usize)> {
     if target.is_empty() {
         return None;
     }
+    let mut best: Option<(usize, usize)> = None; // (matched length, char index)
+    let line_col = walk(source, &mut |cur: &[Seg], at: usize| {
+        let n = cur.len();
+        if n <= target.len() && cur == &target[..n] && best.is_none_or(|(m, _)| n > m) {
+            best = Some((n, at));
+        }
+    });
+    best.map(|(_, at)| line_col[at])
+}
+
+/// The field path (e.g. `grid.nx`, `hot_spots[0].temperature`) whose value is being read at
+/// 1-based `line`, `col` of RON `source`: the innermost field key or list element that starts
+/// before that position. `None` before the first key.
+pub fn path_at(source: &str, line: usize, col: usize) -> Option<String> {
+    let mut last: Option<Vec<Seg>> = None;
+    let mut target: Option<usize> = None;
+    let line_col = walk(source, &mut |_, _| {});
+    if let Some(k) = line_col.iter().position(|&lc| lc >= (line, col)) {
+        target = Some(k);
+    }
+    let target = target?;
+    walk(source, &mut |cur: &[Seg], at: usize| {
+        if at < target {
+            last = Some(cur.to_vec());
+        }
+    });
+    let segs = last.filter(|s| !s.is_empty())?;
+    let mut out = String::new();
+    for s in segs {
+        match s {
+            Seg::Field(name) => {
+                if !out.is_empty() {
+                    out.push('.');
+                }
+                out.push_str(&name);
+            }
+            Seg::Index(i) => out.push_str(&format!("[{i}]")),
+        }
+    }
+    Some(out)
+}
+
+/// Scans RON `source`, calling `visit(path, char_index)` at every field key and every list
+/// element start with the path there; returns the (line, column) of every char index.
+fn walk(source: &str, visit: &mut dyn FnMut(&[Seg], usize)) -> Vec<(usize, usize)> {
     let chars: Vec<char> = source.chars().collect();
     let mut line_col = Vec::with_capacity(chars.len() + 1);
     let (mut line, mut col) = (1usize, 1usize);
@@ -225,13 +296,6 @@ pub fn locate_path(source: &str, path: &str) -> Option<(usize, usize)> {
     // Current path (segments) and, per frame, how long the path was at its opening.
     let mut cur: Vec<Seg> = Vec::new();
     let mut frames: Vec<Frame> = Vec::new();
-    let mut best: Option<(usize, usize)> = None; // (matched length, char index)
-    let record = |cur: &[Seg], at: usize, best: &mut Option<(usize, usize)>| {
-        let n = cur.len();
-        if n <= target.len() && cur == &target[..n] && best.is_none_or(|(m, _)| n > m) {
-            *best = Some((n, at));
-        }
-    };
     // Whether an element of the innermost list is about to start.
     let mut element_pending = false;
 
@@ -268,7 +332,7 @@ pub fn locate_path(source: &str, path: &str) -> Option<(usize, usize)> {
         if element_pending {
             element_pending = false;
             if c != ']' {
-                record(&cur, i, &mut best);
+                visit(&cur, i);
             }
         }
         match c {
@@ -304,7 +368,7 @@ pub fn locate_path(source: &str, path: &str) -> Option<(usize, usize)> {
                         start,
                         &mut cur,
                         &mut frames,
-                        &mut |c, a| record(c, a, &mut best),
+                        &mut *visit,
                     );
                     continue;
                 }
@@ -381,13 +445,13 @@ pub fn locate_path(source: &str, path: &str) -> Option<(usize, usize)> {
                     start,
                     &mut cur,
                     &mut frames,
-                    &mut |c, a| record(c, a, &mut best),
+                    &mut *visit,
                 );
             }
             _ => i += 1,
         }
     }
-    best.map(|(_, at)| line_col[at])
+    line_col
 }
 
 /// After an identifier at `start..*i`: if a `:` follows (skipping blanks) and we are directly
@@ -433,5 +497,38 @@ mod tests {
         assert_eq!(locate_path(SRC, "end_time"), None);
         // `x` inside the string is not a key.
         assert_eq!(locate_path(SRC, "x"), None);
+    }
+
+    #[test]
+    fn path_at_names_the_field_being_read() {
+        assert_eq!(path_at(SRC, 3, 16).as_deref(), Some("grid.nx"));
+        assert_eq!(
+            path_at(SRC, 6, 40).as_deref(),
+            Some("hot_spots[0].temperature")
+        );
+        assert_eq!(path_at(SRC, 7, 30).as_deref(), Some("hot_spots[1].cell"));
+        assert_eq!(path_at(SRC, 1, 3), None);
+    }
+
+    #[test]
+    fn ron_type_errors_name_the_field_and_a_valid_value() {
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct G {
+            nx: usize,
+            lx: f64,
+        }
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct C {
+            grid: G,
+        }
+        let e = parse_ron::<C>("c.ron", "(\n grid: (nx: -5, lx: 1.0),\n)").unwrap_err();
+        assert_eq!(e.position.map(|(line, _)| line), Some(2));
+        assert!(e.message.starts_with("grid.nx: "), "{e}");
+        assert!(e.message.contains("whole number"), "{e}");
+        let e = parse_ron::<C>("c.ron", "(grid: (nx: 5, lx: \"a\"))").unwrap_err();
+        assert!(e.message.starts_with("grid.lx: "), "{e}");
+        assert!(e.message.contains("valid: a number"), "{e}");
     }
 }

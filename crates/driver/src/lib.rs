@@ -2,6 +2,7 @@
 
 pub mod case;
 pub mod checkpoint;
+pub mod compare_cmd;
 pub mod diagnostics;
 pub mod laws_cmd;
 pub mod output;

@@ -2,7 +2,8 @@
 //!
 //! One clap derive enum, [`Command`], with one variant per subcommand; each variant's
 //! arguments and `run` function live in a library module of the driver
-//! (`ignis::laws_cmd` for `laws`, `ignis::run_cmd` for `run` and `check`). Exit codes: 0
+//! (`ignis::laws_cmd` for `laws`, `ignis::run_cmd` for `run` and `check`,
+//! `ignis::compare_cmd` for `compare`). Exit codes: 0
 //! success, 2 bad input (clap errors, [`ignis::laws_cmd::UsageError`], invalid cases), 3 a
 //! numerical failure of `run`, 1 other failures (I/O).
 
@@ -29,6 +30,9 @@ enum Command {
     Run(ignis::run_cmd::RunArgs),
     /// Validate a case file (and --set overrides) without running it. Exit 2 if invalid.
     Check(ignis::run_cmd::CheckArgs),
+    /// Overlay the histories of run directories in one picture (--out, default compare.png).
+    /// Exit 2 for a directory that is not a run directory.
+    Compare(ignis::compare_cmd::CompareArgs),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +44,7 @@ fn main() -> ExitCode {
             return run_exit(ignis::run_cmd::run(args));
         }
         Command::Check(args) => return run_exit(ignis::run_cmd::check(args)),
+        Command::Compare(args) => ignis::compare_cmd::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

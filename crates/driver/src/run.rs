@@ -53,18 +53,31 @@
 //!
 //! # Files in `out_dir`
 //! `case.ron` (the case text as given), `overrides.json` (the `--set` list), `fields.nc`,
-//! `particles.nc` (if `output.particles`), `history.csv`, `summary.json`, `checkpoint.bin`,
+//! `particles.nc` (if `output.particles`), `history.csv`, `summary.json`,
+//! `checkpoints/checkpoint_<t>s.bin` (at t = 0, after the first step reaching each multiple
+//! of `output.checkpoint_interval`, and at the end; see [`checkpoint_file`]),
 //! `theta_g_<t>ms.png`, `temperature_gas_<t>ms.png`, `particles_<t>ms.png`, `history.png`.
 //!
-//! # Resume
-//! With [`RunOptions::resume`], the case and overrides stored in `out_dir` are used (the
-//! [`LoadedCase`] passed only supplies the file name for messages). A run whose
-//! `summary.json` exists is finished: resuming it is a no-op that returns the stored
-//! summary. Otherwise the run restarts from `checkpoint.bin` (model state and run-loop state:
-//! next output times, verdict, running maxima, Δt), the netCDF and CSV files are cut back to
-//! the checkpoint's time, and the run continues; the result equals an uninterrupted run bit
-//! for bit (apart from `wall_time_s`), because the checkpoint holds every `f64` exactly and
-//! the run loop's decisions depend only on the checkpointed state.
+//! # Resume, extend, restart ([`resume`])
+//! The case and overrides stored in `out_dir` are used, plus [`RunOptions::resume_overrides`]
+//! (only the fields of [`RESUME_OVERRIDABLE`]: `end_time`, `verdict.stop_on_go`,
+//! `numerics.max_steps`, `numerics.min_dt`), appended to `overrides.json`. The run restarts
+//! from its newest checkpoint, or with [`RunOptions::restart_at`] from the newest one at or
+//! before that time (model state and run-loop state: next output times, verdict, running
+//! maxima, Δt); the netCDF and CSV files are cut back to the checkpoint's time, later
+//! checkpoints and pictures are removed, and the run continues. A run whose `summary.json`
+//! exists is finished: resuming it without overrides or restart time is a no-op that returns
+//! the stored summary; with `--set end_time=…` it goes on from its final checkpoint.
+//! - A killed run resumed equals an uninterrupted run bit for bit (apart from `wall_time_s`),
+//!   because the checkpoint holds every `f64` exactly and the run loop's decisions depend
+//!   only on the checkpointed state. The same holds for a restart without overrides.
+//! - An extended run equals a run straight to the later end time bit for bit when the earlier
+//!   end time is a multiple of `output.interval` (then the straight run's steps end there
+//!   too); otherwise the steps near the earlier end differ (a step was shortened to end on
+//!   it), and so does the trajectory, within the time-discretisation error.
+//! - A run stopped at GO and continued with `verdict.stop_on_go=false` takes the same steps as
+//!   a run that never stopped (the GO step is not shortened); it has one more field record, at
+//!   the GO time.
 
 use std::fs;
 use std::io::IsTerminal;
@@ -86,6 +99,7 @@ use crate::output::pictures::{
     draw_field, draw_history, draw_particles, FieldPicture, HistoryPicture, ParticlePicture,
 };
 use crate::output::summary::{read_summary, write_summary, Failure, Summary, Verdict};
+use crate::output::vtk::VtkWriter;
 use crate::output::{FieldSnapshot, GridGeometry, ParticleSnapshot, CELL_VARIABLES};
 use crate::overrides::apply_set_args;
 
@@ -103,8 +117,8 @@ pub mod files {
     pub const HISTORY: &str = "history.csv";
     /// Run summary (its presence marks a finished run).
     pub const SUMMARY: &str = "summary.json";
-    /// Last checkpoint.
-    pub const CHECKPOINT: &str = "checkpoint.bin";
+    /// Directory of the checkpoints, one file per checkpoint time (see [`super::checkpoint_file`]).
+    pub const CHECKPOINTS: &str = "checkpoints";
     /// History picture.
     pub const HISTORY_PNG: &str = "history.png";
 }
@@ -177,6 +191,11 @@ pub fn load_case_str<S: AsRef<str>>(
             if overridden {
                 ie.position = None;
                 ie.message = format!("{} (set by --set)", ie.message);
+            } else if !overrides.is_empty() {
+                // The field is where the file says, but the overrides may be what makes it
+                // wrong (e.g. a cell index after `--set grid.nx=...`): name them.
+                let sets: Vec<String> = overrides.iter().map(|o| format!("--set {o}")).collect();
+                ie.message = format!("{} (after {})", ie.message, sets.join(" "));
             }
             ie
         });
@@ -248,7 +267,7 @@ fn case_digest(case: &Case) -> String {
 }
 
 /// How to run.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct RunOptions {
     /// Output directory; `None` writes no files at all (fastest; what bisections use).
     pub out_dir: Option<PathBuf>,
@@ -259,6 +278,12 @@ pub struct RunOptions {
     pub progress: bool,
     /// Continue the run in `out_dir` from its last checkpoint (see the module docs).
     pub resume: bool,
+    /// With `resume`: continue from the newest checkpoint at or before this time (s)
+    /// instead of the last one; the output after it is cut off.
+    pub restart_at: Option<f64>,
+    /// With `resume`: overrides applied after the stored ones; only the fields of
+    /// [`RESUME_OVERRIDABLE`] may be set (the rest would not fit the checkpoint).
+    pub resume_overrides: Vec<String>,
     /// Overwrite an existing output directory's run files.
     pub force: bool,
 }
@@ -274,6 +299,51 @@ pub struct RunOutcome {
     pub resumed_from: Option<f64>,
     /// Whether the run had already finished (`--resume` of a finished run: nothing done).
     pub already_finished: bool,
+    /// The run's history, thinned (see [`RunTrace`]); kept also without an output directory.
+    pub trace: RunTrace,
+}
+
+/// A thinned time history of a run, for plotting many runs together (e.g. every run of a
+/// critical-temperature study): the state at the start, then after the first step ending at
+/// least `end_time / TRACE_POINTS` after the previous point, plus the states at GO and at the
+/// end, so at most about `TRACE_POINTS + 3` points (none without solid). A resumed run's
+/// trace starts at the checkpoint; a finished run that is not rerun (resume of a finished
+/// run) has none.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RunTrace {
+    /// Simulated time, s.
+    pub time_s: Vec<f64>,
+    /// Maximum solid temperature (as in `history.csv`), K.
+    pub max_ts_k: Vec<f64>,
+    /// Fraction of the solid consumed by the reaction, as the GO criterion counts it (of all
+    /// the solid, or with `verdict.basis: outside_hot_spots` of the solid outside the hot-spot
+    /// cells; solid that left through open sides is not consumed): GO once it exceeds
+    /// `1 − verdict.solid_fraction`.
+    pub burnt_fraction: Vec<f64>,
+}
+
+/// Number of intervals of `end_time` a [`RunTrace`] samples.
+pub const TRACE_POINTS: usize = 400;
+
+impl RunTrace {
+    /// Records the state of `model`, whose burnt fraction is `burnt`, if due or `force`d.
+    fn record(&mut self, model: &Model, burnt: f64, end: f64, force: bool) {
+        let t = model.time();
+        let due = self
+            .time_s
+            .last()
+            .is_none_or(|&last| t - last >= end / TRACE_POINTS as f64);
+        if !(due || force) || !burnt.is_finite() || self.time_s.last() == Some(&t) {
+            return;
+        }
+        let ts = max_solid_temperature(model);
+        if !ts.is_finite() {
+            return;
+        }
+        self.time_s.push(t);
+        self.max_ts_k.push(ts);
+        self.burnt_fraction.push(burnt);
+    }
 }
 
 /// Why a run did not finish.
@@ -603,6 +673,7 @@ struct Sinks {
     particles: Option<ParticlesWriter>,
     history: HistoryWriter,
     geometry: GridGeometry,
+    vtk: VtkWriter,
 }
 
 fn geometry(grid: &Grid) -> GridGeometry {
@@ -809,53 +880,7 @@ pub fn execute(loaded: &LoadedCase, opts: &RunOptions) -> Result<RunOutcome, Run
     };
     let dir_name = dir.display().to_string();
     if opts.resume {
-        if !dir.join(files::CASE).is_file() {
-            return Err(input_err(
-                &dir_name,
-                "cannot resume: not an ignis run directory (no case.ron)",
-            ));
-        }
-        let summary_path = dir.join(files::SUMMARY);
-        if summary_path.is_file() {
-            let summary = read_summary(&summary_path).map_err(out_err)?;
-            if summary.failure.is_some() {
-                return Err(RunError::Numerical {
-                    summary: Box::new(summary),
-                });
-            }
-            return Ok(RunOutcome {
-                summary,
-                out_dir: Some(dir),
-                resumed_from: None,
-                already_finished: true,
-            });
-        }
-        let case_path = dir.join(files::CASE);
-        let source = fs::read_to_string(&case_path)
-            .map_err(|e| input_err(&dir_name, format!("cannot read case.ron: {e}")))?;
-        let overrides: Vec<String> = match fs::read_to_string(dir.join(files::OVERRIDES)) {
-            Ok(text) => serde_json::from_str(&text)
-                .map_err(|e| input_err(&dir_name, format!("overrides.json: {e}")))?,
-            Err(_) => Vec::new(),
-        };
-        let stored = load_case_str(&case_path.display().to_string(), &source, &overrides)?;
-        if stored.sha256 != loaded.sha256 {
-            tracing::warn!(
-                "resuming {}: using the case and overrides stored there, not {} with the given --set",
-                dir_name,
-                loaded.file
-            );
-        }
-        let ckpt = dir.join(files::CHECKPOINT);
-        let saved = if ckpt.is_file() {
-            Some(
-                read_checkpoint::<Saved>(&ckpt, RUN_STATE_VERSION)
-                    .map_err(|e: CheckpointError| out_err(e))?,
-            )
-        } else {
-            None
-        };
-        return run_loop(&stored, opts, Some(&dir), saved, wall);
+        return resume(&dir, Some(loaded), opts, wall);
     }
     if dir.exists() && !opts.force {
         return Err(input_err(
@@ -864,6 +889,187 @@ pub fn execute(loaded: &LoadedCase, opts: &RunOptions) -> Result<RunOutcome, Run
         ));
     }
     run_loop(loaded, opts, Some(&dir), None, wall)
+}
+
+/// The case fields that `--set` may change when a run is resumed: the end of the run and
+/// when it stops, none of which enters the state a checkpoint holds. `end_time` may move
+/// either way, but not before the checkpoint resumed from.
+pub const RESUME_OVERRIDABLE: &[&str] = &[
+    "end_time",
+    "verdict.stop_on_go",
+    "numerics.max_steps",
+    "numerics.min_dt",
+];
+
+/// The checkpoint file of simulated time `t` in run directory `dir`:
+/// `checkpoints/checkpoint_<t>s.bin`, with `t` in Rust's shortest round-trip `{:e}` form
+/// (e.g. `checkpoint_1.0000001e-3s.bin`), so the name gives the exact time.
+pub fn checkpoint_file(dir: &Path, t: f64) -> PathBuf {
+    dir.join(files::CHECKPOINTS)
+        .join(format!("checkpoint_{t:e}s.bin"))
+}
+
+/// The checkpoints of run directory `dir`, as (time, file), sorted by time.
+pub fn list_checkpoints(dir: &Path) -> Vec<(f64, PathBuf)> {
+    let mut out = Vec::new();
+    if let Ok(entries) = fs::read_dir(dir.join(files::CHECKPOINTS)) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let t = name
+                .strip_prefix("checkpoint_")
+                .and_then(|r| r.strip_suffix("s.bin"))
+                .and_then(|t| t.parse::<f64>().ok());
+            if let Some(t) = t {
+                out.push((t, e.path()));
+            }
+        }
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out
+}
+
+/// Time (s) of a picture file `<name>_<t>ms.png` of a run directory, if it is one.
+fn picture_time(file_name: &str) -> Option<f64> {
+    let stem = file_name.strip_suffix("ms.png")?;
+    ["theta_g_", "temperature_gas_", "particles_"]
+        .iter()
+        .find_map(|p| stem.strip_prefix(p))
+        .and_then(|t| t.parse::<f64>().ok())
+        .map(|ms| ms * 1e-3)
+}
+
+/// Continues the run in `dir` (see the module documentation, "Resume"). `given` is the case
+/// the caller loaded, if any (only compared with the stored one, for a warning).
+///
+/// # Errors
+/// As [`execute`]; bad input for a directory that is not a run, an override outside
+/// [`RESUME_OVERRIDABLE`], or a `restart_at` / `end_time` no checkpoint fits.
+pub fn resume(
+    dir: &Path,
+    given: Option<&LoadedCase>,
+    opts: &RunOptions,
+    wall: Instant,
+) -> Result<RunOutcome, RunError> {
+    let dir_name = dir.display().to_string();
+    let case_path = dir.join(files::CASE);
+    if !case_path.is_file() {
+        return Err(input_err(
+            &dir_name,
+            "cannot resume: not an ignis run directory (no case.ron)",
+        ));
+    }
+    for set in &opts.resume_overrides {
+        let path = set.split('=').next().unwrap_or("").trim();
+        if !RESUME_OVERRIDABLE.contains(&path) {
+            return Err(input_err(
+                "--set",
+                format!(
+                    "`{set}`: `{path}` cannot be changed when resuming (the checkpoint holds a state of the stored case); \
+                     allowed: {}; for other changes start a new run",
+                    RESUME_OVERRIDABLE.join(", ")
+                ),
+            ));
+        }
+    }
+    let source = fs::read_to_string(&case_path)
+        .map_err(|e| input_err(&dir_name, format!("cannot read case.ron: {e}")))?;
+    let mut overrides: Vec<String> = match fs::read_to_string(dir.join(files::OVERRIDES)) {
+        Ok(text) => serde_json::from_str(&text)
+            .map_err(|e| input_err(&dir_name, format!("overrides.json: {e}")))?,
+        Err(_) => Vec::new(),
+    };
+    let case_name = case_path.display().to_string();
+    if let Some(given) = given {
+        let before = load_case_str(&case_name, &source, &overrides)?;
+        if before.sha256 != given.sha256 {
+            tracing::warn!(
+                "resuming {}: using the case and overrides stored there, not {}",
+                dir_name,
+                given.file
+            );
+        }
+    }
+    overrides.extend(opts.resume_overrides.iter().cloned());
+    let stored = load_case_str(&case_name, &source, &overrides)?;
+
+    let summary_path = dir.join(files::SUMMARY);
+    let changes = !opts.resume_overrides.is_empty() || opts.restart_at.is_some();
+    if summary_path.is_file() && !changes {
+        let summary = read_summary(&summary_path).map_err(out_err)?;
+        if summary.failure.is_some() {
+            return Err(RunError::Numerical {
+                summary: Box::new(summary),
+            });
+        }
+        return Ok(RunOutcome {
+            summary,
+            out_dir: Some(dir.to_path_buf()),
+            resumed_from: None,
+            already_finished: true,
+            trace: RunTrace::default(),
+        });
+    }
+
+    let all = list_checkpoints(dir);
+    let chosen = match opts.restart_at {
+        None => all.last().cloned(),
+        Some(at) => {
+            let found = all.iter().rev().find(|(t, _)| reached(at, *t)).cloned();
+            if found.is_none() {
+                let times: Vec<String> = all.iter().map(|(t, _)| format!("{t:e}")).collect();
+                return Err(input_err(
+                    &dir_name,
+                    format!(
+                        "--restart-at {at:e}: no checkpoint at or before that time; checkpoints at [{}] s",
+                        times.join(", ")
+                    ),
+                ));
+            }
+            found
+        }
+    };
+    let saved = match &chosen {
+        Some((_, file)) => Some(
+            read_checkpoint::<Saved>(file, RUN_STATE_VERSION)
+                .map_err(|e: CheckpointError| out_err(e))?,
+        ),
+        None => None,
+    };
+    if let Some(sv) = &saved {
+        if stored.case.end_time < sv.model.time * (1.0 - 1e-12) {
+            return Err(input_err(
+                "--set",
+                format!(
+                    "end_time = {:e} s is before the checkpoint resumed from, at {:e} s",
+                    stored.case.end_time, sv.model.time
+                ),
+            ));
+        }
+    }
+    // From here on the directory is changed: the summary (the run is not finished any more),
+    // the checkpoints and pictures after the restart time, and the stored overrides.
+    let t0 = saved.as_ref().map_or(0.0, |sv| sv.model.time);
+    if changes || saved.is_none() {
+        let _ = fs::remove_file(&summary_path);
+        let _ = fs::remove_file(dir.join(files::HISTORY_PNG));
+        for (t, file) in &all {
+            if *t > t0 {
+                fs::remove_file(file).map_err(out_err)?;
+            }
+        }
+        if let Ok(entries) = fs::read_dir(dir) {
+            for e in entries.flatten() {
+                let name = e.file_name().to_string_lossy().into_owned();
+                if picture_time(&name).is_some_and(|t| t > t0 * (1.0 + 1e-9)) {
+                    fs::remove_file(e.path()).map_err(out_err)?;
+                }
+            }
+        }
+        let text = serde_json::to_string_pretty(&overrides).map_err(out_err)?;
+        crate::output::atomic_write(&dir.join(files::OVERRIDES), text.as_bytes())
+            .map_err(out_err)?;
+    }
+    run_loop(&stored, opts, Some(dir), saved, wall)
 }
 
 /// Removes the run files of an earlier run in `dir` (for `--force`).
@@ -878,7 +1084,6 @@ fn clean_run_files(dir: &Path) -> Result<(), RunError> {
             files::PARTICLES,
             files::HISTORY,
             files::SUMMARY,
-            files::CHECKPOINT,
             files::HISTORY_PNG,
         ]
         .contains(&name.as_str())
@@ -890,6 +1095,7 @@ fn clean_run_files(dir: &Path) -> Result<(), RunError> {
             fs::remove_file(e.path()).map_err(out_err)?;
         }
     }
+    crate::output::vtk::remove_series(dir).map_err(out_err)?;
     Ok(())
 }
 
@@ -905,7 +1111,25 @@ fn run_loop(
     let fresh = build_model(case).map_err(|m| input_err(&loaded.file, m))?;
     let sched = Schedule::new(case);
     let spots = hot_spot_rates(case);
+    // The cells the GO criterion counts with basis `outside_hot_spots`, and their initial
+    // solid mass (from the fresh model, also on resume).
+    let outside = (case.verdict.basis == crate::case::VerdictBasis::OutsideHotSpots).then(|| {
+        let hot = case.hot_spot_cells_all();
+        let cold: Vec<usize> = (0..fresh.grid().n_cells())
+            .filter(|c| hot.binary_search(c).is_err())
+            .collect();
+        let m0 = cold
+            .iter()
+            .map(|&c| fresh.cells().solid_mass[c])
+            .sum::<f64>();
+        (cold, m0)
+    });
     let resumed_from = saved.as_ref().map(|s| s.model.time);
+    if !opts.quiet {
+        for w in case.warnings() {
+            tracing::warn!("{}: {w}", loaded.file);
+        }
+    }
 
     let (mut model, mut st) = match saved {
         Some(s) => {
@@ -971,6 +1195,12 @@ fn run_loop(
     if fresh_start {
         if let Some(s) = sinks.as_mut() {
             events(&model, &mut st, &sched, s, case, 0.0, false)?;
+            while reached(
+                model.time(),
+                st.next_checkpoint as f64 * sched.checkpoint_interval,
+            ) {
+                st.next_checkpoint += 1;
+            }
             save_checkpoint(s, &model, &st, wall)?;
         } else {
             advance_schedule(&model, &mut st, &sched);
@@ -980,6 +1210,11 @@ fn run_loop(
     let mut finished =
         reached(model.time(), sched.end) || (st.ignition_time.is_some() && case.verdict.stop_on_go);
     let mut last_info: Option<StepInfo> = None;
+    let mut trace = RunTrace::default();
+    if resumed_from.is_none() {
+        // Nothing has burnt yet (a resumed run's trace starts after its first step).
+        trace.record(&model, 0.0, sched.end, true);
+    }
     while !finished {
         let t = model.time();
         // Heat sources: hot spot k is on iff this step starts before its heating time; the
@@ -1054,18 +1289,30 @@ fn run_loop(
         st.max_tg = st.max_tg.max(max_of(&model.gas().temperature));
         st.max_ts = st.max_ts.max(max_solid_temperature(&model));
         // A11: GO once the reaction has consumed more than (1 − solid_fraction) of the initial
-        // solid; solid that left through open sides has not burnt and still counts.
+        // solid (with basis `outside_hot_spots`: of the solid outside the hot-spot cells);
+        // solid that left through open sides has not burnt and still counts.
         let b = model.budgets();
-        let solid = b.solid_mass + b.solid_outflow;
+        let (solid, solid0) = match &outside {
+            None => (b.solid_mass + b.solid_outflow, st.solid0),
+            Some((cold, cold0)) => (
+                cold.iter()
+                    .map(|&c| model.cells().solid_mass[c])
+                    .sum::<f64>()
+                    + b.solid_outflow,
+                *cold0,
+            ),
+        };
         if st.ignition_time.is_none()
-            && st.solid0 > 0.0
-            && solid < case.verdict.solid_fraction * st.solid0
+            && solid0 > 0.0
+            && solid < case.verdict.solid_fraction * solid0
         {
             st.ignition_time = Some(model.time());
             tracing::debug!("GO at t = {:e} s", model.time());
         }
         finished = reached(model.time(), sched.end)
             || (st.ignition_time.is_some() && case.verdict.stop_on_go);
+        let went_go = st.ignition_time == Some(model.time());
+        trace.record(&model, 1.0 - solid / solid0, sched.end, finished || went_go);
         match sinks.as_mut() {
             Some(s) => {
                 events(&model, &mut st, &sched, s, case, info.dt, finished)?;
@@ -1118,13 +1365,36 @@ fn run_loop(
                 } else {
                     format!("{title}: history")
                 },
+                go_threshold: Some((
+                    1.0 - case.verdict.solid_fraction,
+                    format!(
+                        "GO: {} % of {} consumed",
+                        crate::output::pictures::trim_number(
+                            100.0 * (1.0 - case.verdict.solid_fraction),
+                            3
+                        ),
+                        match case.verdict.basis {
+                            crate::case::VerdictBasis::Total => "the solid",
+                            crate::case::VerdictBasis::OutsideHotSpots => {
+                                "the solid outside the hot spots"
+                            }
+                        }
+                    ),
+                )),
                 ..HistoryPicture::default()
             };
             draw_history(&s.dir.join(files::HISTORY_PNG), &rows, &style).map_err(out_err)?;
         }
+        // The final state is checkpointed too, so that the run can be extended (`--resume
+        // --set end_time=...`); summary.json, written last, marks the run finished.
+        while reached(
+            model.time(),
+            st.next_checkpoint as f64 * sched.checkpoint_interval,
+        ) {
+            st.next_checkpoint += 1;
+        }
+        save_checkpoint(s, &model, &st, wall)?;
         write_summary(&s.dir.join(files::SUMMARY), &summary).map_err(out_err)?;
-        // A finished run needs no checkpoint: summary.json marks it finished.
-        let _ = fs::remove_file(s.dir.join(files::CHECKPOINT));
     }
     if !opts.quiet {
         tracing::info!(
@@ -1141,6 +1411,7 @@ fn run_loop(
         out_dir: dir.map(Path::to_path_buf),
         resumed_from,
         already_finished: false,
+        trace,
     })
 }
 
@@ -1175,20 +1446,35 @@ fn open_sinks(
             None
         };
         let history = HistoryWriter::resume(&dir.join(files::HISTORY), keep).map_err(out_err)?;
+        let vtk = VtkWriter::resume(dir, case.output.vtk, model.time(), fields.records())
+            .map_err(out_err)?;
         return Ok(Sinks {
             dir: dir.to_path_buf(),
             fields,
             particles,
             history,
             geometry: geo,
+            vtk,
         });
     }
-    fs::create_dir_all(dir).map_err(|e| out_err(format!("{}: {e}", dir.display())))?;
+    // An unusable output directory is bad input (exit 2), found before anything is written.
+    let dir_name = dir.display().to_string();
+    fs::create_dir_all(dir).map_err(|e| {
+        input_err(
+            &dir_name,
+            format!("cannot create the output directory: {e}; give --out a writable path"),
+        )
+    })?;
     if opts.force {
         clean_run_files(dir)?;
+        let _ = fs::remove_dir_all(dir.join(files::CHECKPOINTS));
     }
-    crate::output::atomic_write(&dir.join(files::CASE), loaded.source.as_bytes())
-        .map_err(out_err)?;
+    crate::output::atomic_write(&dir.join(files::CASE), loaded.source.as_bytes()).map_err(|e| {
+        input_err(
+            &dir_name,
+            format!("cannot write in the output directory: {e}; give --out a writable path"),
+        )
+    })?;
     let overrides = serde_json::to_string_pretty(&loaded.overrides).map_err(out_err)?;
     crate::output::atomic_write(&dir.join(files::OVERRIDES), overrides.as_bytes())
         .map_err(out_err)?;
@@ -1215,12 +1501,14 @@ fn open_sinks(
         None
     };
     let history = HistoryWriter::create(&dir.join(files::HISTORY)).map_err(out_err)?;
+    let vtk = VtkWriter::create(dir, case.output.vtk).map_err(out_err)?;
     Ok(Sinks {
         dir: dir.to_path_buf(),
         fields,
         particles,
         history,
         geometry: geo,
+        vtk,
     })
 }
 
@@ -1280,6 +1568,12 @@ fn events(
         if let Some(p) = s.particles.as_mut() {
             p.write(&particle_snapshot(model)).map_err(out_err)?;
         }
+        s.vtk
+            .write(
+                &field_snapshot(model, s.geometry),
+                &particle_snapshot(model),
+            )
+            .map_err(out_err)?;
         st.records += 1;
         st.last_record_time = Some(t);
     }
@@ -1311,7 +1605,11 @@ fn save_checkpoint(
         run,
         model: model.checkpoint(),
     };
-    write_checkpoint(&s.dir.join(files::CHECKPOINT), RUN_STATE_VERSION, &saved).map_err(out_err)
+    let file = checkpoint_file(&s.dir, model.time());
+    if let Some(parent) = file.parent() {
+        fs::create_dir_all(parent).map_err(out_err)?;
+    }
+    write_checkpoint(&file, RUN_STATE_VERSION, &saved).map_err(out_err)
 }
 
 fn make_summary(
@@ -1444,6 +1742,10 @@ fn finish_failure(
             if let Some(p) = s.particles.as_mut() {
                 let _ = p.write(&particle_snapshot(model));
             }
+            let _ = s.vtk.write(
+                &field_snapshot(model, s.geometry),
+                &particle_snapshot(model),
+            );
         }
         let _ = s.history.append(&history_row(model, st, dt));
         let _ = s.history.sync();

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use ignis::output::history::HistoryRow;
 use ignis::output::pictures::{
     draw_field, draw_history, draw_particles, draw_snapshot_field, FieldPicture, HistoryPicture,
-    ParticlePicture, PictureError,
+    ParticleColour, ParticlePicture, PictureError,
 };
 use ignis::output::{FieldSnapshot, GridGeometry, ParticleSnapshot};
 
@@ -171,7 +171,10 @@ fn particle_picture_with_mass_colours_and_arrows() {
         vy: vy.into(),
         temperature: t.into(),
     };
-    let style = ParticlePicture::default();
+    let style = ParticlePicture {
+        colour_by: ParticleColour::Mass,
+        ..ParticlePicture::default()
+    };
     let path = dir.join("particles.png");
     draw_particles(&path, &GRID, &snap, &style).unwrap();
     let (sd, colours) = inspect(&path, style.size);
@@ -212,8 +215,79 @@ fn history_picture_of_an_ignition() {
     draw_history(&path, &rows, &style).unwrap();
     let (sd, _) = inspect(&path, style.size);
     assert!(sd > 10.0, "sd {sd}");
+    // A NO GO history (0.2 % lost): the GO threshold line (orange) is still in the picture.
+    let no_go: Vec<HistoryRow> = rows
+        .iter()
+        .map(|r| HistoryRow {
+            solid_mass_kg_per_m: 1.18 * (1.0 - 0.002 * (r.time_s / 1e-2)),
+            ..r.clone()
+        })
+        .collect();
+    let path = dir.join("history_no_go.png");
+    let count_orange = |path: &Path| {
+        image::open(path)
+            .unwrap()
+            .to_rgb8()
+            .pixels()
+            .filter(|p| p.0 == [230, 120, 0])
+            .count()
+    };
+    draw_history(&path, &no_go, &style).unwrap();
+    let with_line = count_orange(&path);
+    let none = HistoryPicture {
+        go_threshold: None,
+        ..HistoryPicture::default()
+    };
+    draw_history(&path, &no_go, &none).unwrap();
+    assert!(with_line > 300, "{with_line} threshold pixels");
+    assert_eq!(count_orange(&path), 0);
     // One row only: degenerate time axis.
     let path = dir.join("history_one.png");
     draw_history(&path, &rows[..1], &style).unwrap();
     inspect(&path, style.size);
+}
+
+/// Particles of equal mass (the paper's grid before any burning) are one flat colour when
+/// coloured by mass; the default picture colours them by temperature and shows the hot spot.
+#[test]
+fn particle_picture_of_equal_masses_shows_the_temperature() {
+    let (_keep, dir) = out_dir();
+    let (mut x, mut y, mut t) = (vec![], vec![], vec![]);
+    let c = 0.0127;
+    for j in 0..2 * GRID.ny {
+        for i in 0..2 * GRID.nx {
+            let px = (i as f64 + 0.5) * GRID.dx / 2.0;
+            let py = (j as f64 + 0.5) * GRID.dy / 2.0;
+            let r2 = (px - c).powi(2) + (py - c).powi(2);
+            x.push(px);
+            y.push(py);
+            t.push(300.0 + 700.0 * (-r2 / (3e-3f64).powi(2)).exp());
+        }
+    }
+    let n = x.len();
+    let snap = ParticleSnapshot {
+        time: 1e-4,
+        x: x.into(),
+        y: y.into(),
+        mass: vec![6.7e-4; n].into(),
+        vx: vec![0.0; n].into(),
+        vy: vec![0.0; n].into(),
+        temperature: t.into(),
+    };
+    let by_t = ParticlePicture::default();
+    assert_eq!(by_t.colour_by, ParticleColour::Temperature);
+    let by_m = ParticlePicture {
+        colour_by: ParticleColour::Mass,
+        ..ParticlePicture::default()
+    };
+    let (pt, pm) = (dir.join("equal_mass_t.png"), dir.join("equal_mass_m.png"));
+    draw_particles(&pt, &GRID, &snap, &by_t).unwrap();
+    draw_particles(&pm, &GRID, &snap, &by_m).unwrap();
+    let (_, colours_t) = inspect(&pt, by_t.size);
+    let (_, colours_m) = inspect(&pm, by_m.size);
+    // The text and the colour bar are the same in both; the dots add the temperature colours.
+    assert!(
+        colours_t > colours_m + 40,
+        "by temperature {colours_t} colours, by mass {colours_m}"
+    );
 }

@@ -135,7 +135,10 @@ fn temperatures_not_positive() {
 
 #[test]
 fn hot_spot_outside_the_domain() {
-    let t = valid_text().replace("Cell(i: 10, j: 10)", "Cell(i: 21, j: 10)");
+    let t = valid_text().replace(
+        "Box(centre: (0.0127, 0.0127), size: (1.2e-3, 1.2e-3))",
+        "Cell(i: 21, j: 10)",
+    );
     let err = rejected(
         &t,
         &[],
@@ -148,6 +151,9 @@ fn hot_spot_outside_the_domain() {
         &["hot_spots.region=Rect(x0: 0.02, y0: 0.0, x1: 0.03, y1: 0.01)"],
         "must lie in the domain",
     );
+    let t = valid_text().replace("centre: (0.0127, 0.0127)", "centre: (0.0127, 0.0254)");
+    let err = rejected(&t, &[], "hot_spots[0].region: rectangle");
+    assert_position(&err, line_of(&t, "centre: (0.0127, 0.0254)"));
 }
 
 #[test]
@@ -354,4 +360,64 @@ fn collapsing_time_step_and_step_budget_end_the_run_with_exit_3() {
         // The initial record and the state at the failure.
         assert_eq!(r.data_set().num_records(), Some(2));
     }
+}
+
+/// An output directory that cannot be created (under a regular file, or in /proc) is bad
+/// input: exit 2, naming the directory and what to do, nothing written.
+#[test]
+fn unusable_output_directory_is_exit_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("a-file");
+    fs::write(&file, "x").unwrap();
+    let mut outs = vec![file.join("out")];
+    if Path::new("/proc/self").exists() {
+        outs.push(PathBuf::from("/proc/ignis-cannot-be-here/out"));
+    }
+    for out in outs {
+        let o = ignis()
+            .arg("run")
+            .arg(root().join("cases/hotspot-coarse.ron"))
+            .arg("--out")
+            .arg(&out)
+            .arg("--quiet")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{}: {err}", out.display());
+        assert!(err.contains(&out.display().to_string()), "{err}");
+        assert!(err.contains("cannot create the output directory"), "{err}");
+        assert!(!out.exists());
+    }
+    assert_eq!(fs::read_to_string(&file).unwrap(), "x");
+}
+
+/// A value ron cannot read names the field it belongs to and what would be valid.
+#[test]
+fn unreadable_value_names_its_field() {
+    let t = valid_text().replace("nx: 21", "nx: -5");
+    let err = rejected(&t, &[], "grid.nx: ");
+    assert!(err.contains("valid: a whole number"), "{err}");
+    assert_position(&err, line_of(&t, "nx: -5"));
+    let t = valid_text().replace("end_time: 0.01", "end_time: \"soon\"");
+    let err = rejected(&t, &[], "end_time: ");
+    assert!(err.contains("valid: a number"), "{err}");
+}
+
+/// An error the overrides cause in a field they do not name keeps the field's position in
+/// the file but names the overrides (it is not the file's fault alone).
+#[test]
+fn an_error_caused_by_an_override_names_it() {
+    let t = valid_text().replace(
+        "Box(centre: (0.0127, 0.0127), size: (1.2e-3, 1.2e-3))",
+        "Cell(i: 10, j: 10)",
+    );
+    let err = rejected(&t, &["grid.nx=3"], "(after --set grid.nx=3)");
+    assert!(
+        err.contains("hot_spots[0].region: cell (10, 10) is outside the grid"),
+        "{err}"
+    );
+    assert!(
+        err.contains("Box(centre"),
+        "suggests a region in metres: {err}"
+    );
 }

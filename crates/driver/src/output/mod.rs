@@ -14,6 +14,7 @@ pub mod history;
 pub mod netcdf;
 pub mod pictures;
 pub mod summary;
+pub mod vtk;
 
 use std::borrow::Cow;
 use std::fs::{self, File};
@@ -117,7 +118,7 @@ impl VariableInfo {
     }
 }
 
-/// The stable cell variables of DESIGN.md with their units and long names, in file order.
+/// The stable cell variables of docs/output.md with their units and long names, in file order.
 pub static CELL_VARIABLES: [VariableInfo; 14] = [
     VariableInfo::fixed("theta_g", "1", "gas volume fraction"),
     VariableInfo::fixed("pressure", "Pa", "gas pressure"),

@@ -1,5 +1,6 @@
 //! PNG pictures in the style of the paper's figures: cell-field maps with a colour bar,
-//! particle pictures (coloured by mass, with velocity arrows) and `history.png`.
+//! particle pictures (coloured by temperature or mass, with velocity arrows) and
+//! `history.png`.
 //!
 //! Axes are in millimetres, the time is in the title, and the plotting area has the
 //! domain's aspect ratio (a square domain gives a square picture of the field). All text uses
@@ -80,15 +81,29 @@ impl FieldPicture {
     }
 }
 
+/// What the dots of a particle picture are coloured by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParticleColour {
+    /// Particle temperature, K (colour range from the coolest to the hottest particle): shows
+    /// the hot spot and the spreading reaction.
+    Temperature,
+    /// Particle mass, kg/m (colour range from 0 to the largest mass): shows burning; all
+    /// particles have the same mass until the reaction consumes some.
+    Mass,
+}
+
 /// Style of a particle picture.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParticlePicture {
     /// Title before the time.
     pub title: String,
-    /// Colour map for the particle mass.
+    /// What the dots are coloured by.
+    pub colour_by: ParticleColour,
+    /// Colour map.
     pub colormap: ColorMap,
-    /// Mass colour range, kg m-1; `None` = from 0 to the largest mass.
-    pub mass_range: Option<(f64, f64)>,
+    /// Colour range in SI units of `colour_by` (K or kg/m); `None` = from the data (see
+    /// [`ParticleColour`]).
+    pub range: Option<(f64, f64)>,
     /// At most this many arrows along each side of the domain (particles are binned on a
     /// square lattice and one arrow is drawn per occupied bin).
     pub arrows_per_side: usize,
@@ -100,8 +115,9 @@ impl Default for ParticlePicture {
     fn default() -> Self {
         Self {
             title: "Solid particles".to_owned(),
-            colormap: ColorMap::Viridis,
-            mass_range: None,
+            colour_by: ParticleColour::Temperature,
+            colormap: ColorMap::Inferno,
+            range: None,
             arrows_per_side: 21,
             size: (820, 700),
         }
@@ -113,6 +129,10 @@ impl Default for ParticlePicture {
 pub struct HistoryPicture {
     /// Overall title.
     pub title: String,
+    /// The GO threshold as a fraction of the initial solid consumed (`1 −
+    /// verdict.solid_fraction`, e.g. 0.02), drawn as a dashed line in the bottom panel, with
+    /// its label; `None` draws none.
+    pub go_threshold: Option<(f64, String)>,
     /// Picture size in pixels (width, height).
     pub size: (u32, u32),
 }
@@ -121,6 +141,7 @@ impl Default for HistoryPicture {
     fn default() -> Self {
         Self {
             title: "Run history".to_owned(),
+            go_threshold: Some((0.02, "GO threshold, 2 % consumed".to_owned())),
             size: (900, 800),
         }
     }
@@ -143,7 +164,7 @@ pub fn format_time(t: f64) -> String {
 }
 
 /// `v` with `digits` significant digits, trailing zeros removed.
-fn trim_number(v: f64, digits: usize) -> String {
+pub fn trim_number(v: f64, digits: usize) -> String {
     if v == 0.0 || !v.is_finite() {
         return format!("{v}");
     }
@@ -404,7 +425,7 @@ pub fn draw_snapshot_field(
 }
 
 /// Draws the particles of `snapshot` in the domain of `grid` to `path` (PNG): one dot per
-/// particle coloured by mass, and velocity arrows (one per bin of a square lattice of at most
+/// particle coloured by [`ParticlePicture::colour_by`], and velocity arrows (one per bin of a square lattice of at most
 /// [`ParticlePicture::arrows_per_side`] bins per side, the longest arrow = one bin).
 pub fn draw_particles(
     path: &Path,
@@ -432,11 +453,16 @@ fn draw_particles_inner(
 ) -> Result<(), String> {
     ensure_font();
     let [x0, x1, y0, y1] = grid.extent().map(|v| v * 1e3);
-    let (mlo, mhi) = style.mass_range.unwrap_or_else(|| {
-        (
+    let (values, bar_scale, bar_label): (&[f64], f64, &str) = match style.colour_by {
+        ParticleColour::Temperature => (&p.temperature, 1.0, "particle temperature (K)"),
+        ParticleColour::Mass => (&p.mass, 1e3, "particle mass (g/m)"),
+    };
+    let (mlo, mhi) = style.range.unwrap_or_else(|| match style.colour_by {
+        ParticleColour::Temperature => finite_range(values.iter().copied()).unwrap_or((0.0, 1.0)),
+        ParticleColour::Mass => (
             0.0,
-            finite_range(p.mass.iter().copied()).map_or(1.0, |r| r.1),
-        )
+            finite_range(values.iter().copied()).map_or(1.0, |r| r.1),
+        ),
     });
     let (mlo, mhi) = widen(mlo, mhi);
 
@@ -473,7 +499,7 @@ fn draw_particles_inner(
     let radius = (0.33 * spacing_mm * px_per_mm).clamp(1.0, 12.0).round() as i32;
     chart
         .draw_series((0..p.len()).map(|k| {
-            let c = style.colormap.rgb((p.mass[k] - mlo) / (mhi - mlo));
+            let c = style.colormap.rgb((values[k] - mlo) / (mhi - mlo));
             Circle::new((p.x[k] * 1e3, p.y[k] * 1e3), radius, c.filled())
         }))
         .map_err(|e| e.to_string())?;
@@ -529,7 +555,7 @@ fn draw_particles_inner(
         }
     }
 
-    // Right-hand side: mass colour bar above, arrow key below.
+    // Right-hand side: colour bar above, arrow key below.
     let (_, bh) = l.bar.dim_in_pixel();
     let key_h = 70u32.min(bh / 3);
     let (bar_area, key_area) = l.bar.split_vertically(bh.saturating_sub(key_h));
@@ -538,8 +564,8 @@ fn draw_particles_inner(
         l.bar_top,
         l.bar_bottom.saturating_sub(key_h),
         style.colormap,
-        (mlo * 1e3, mhi * 1e3),
-        "particle mass (g/m)",
+        (mlo * bar_scale, mhi * bar_scale),
+        bar_label,
     )?;
     let key = if vmax > 0.0 {
         format!("longest arrow: {} m/s", trim_number(vmax, 3))
@@ -566,7 +592,9 @@ fn arrow_or_black(vmax: f64) -> RGBColor {
 }
 
 /// Draws `history.png`: maximum gas and solid temperature against time (top panel) and the
-/// solid mass left against time (bottom panel), time in ms.
+/// solid mass lost, in % of the first row's (consumed by the reaction or gone through open
+/// sides), against time with the GO threshold (bottom panel), time in ms. The bottom panel's
+/// range always shows the threshold: the interesting part of a NO GO run lies below it.
 pub fn draw_history(
     path: &Path,
     rows: &[HistoryRow],
@@ -601,10 +629,19 @@ fn draw_history_inner(
         finite_range(rows.iter().flat_map(|r| [r.max_tg_k, r.max_ts_k])).unwrap_or((0.0, 1.0));
     let pad = 0.05 * (thi - tlo);
     let (tlo, thi) = widen(tlo - pad, thi + pad);
-    let m_scale = 1e3; // kg/m → g/m
-    let (_, mhi) =
-        finite_range(rows.iter().map(|r| r.solid_mass_kg_per_m * m_scale)).unwrap_or((0.0, 1.0));
-    let (mlo, mhi) = widen(0.0, mhi * 1.05);
+    // Solid lost, % of the first row's solid mass.
+    let m0 = rows[0].solid_mass_kg_per_m;
+    let lost = |r: &HistoryRow| {
+        if m0 > 0.0 {
+            100.0 * (1.0 - r.solid_mass_kg_per_m / m0)
+        } else {
+            f64::NAN
+        }
+    };
+    let threshold = style.go_threshold.as_ref().map(|(f, _)| 100.0 * f);
+    let (_, lhi) = finite_range(rows.iter().map(lost)).unwrap_or((0.0, 1.0));
+    let top_of = lhi.max(threshold.map_or(0.0, |t| 1.5 * t));
+    let (mlo, mhi) = widen(0.0, top_of * 1.05);
 
     let root = BitMapBackend::new(path, style.size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
@@ -677,18 +714,50 @@ fn draw_history_inner(
         .configure_mesh()
         .light_line_style(RGBColor(235, 235, 235))
         .x_desc("time (ms)")
-        .y_desc("solid mass (g/m)")
+        .y_desc("solid lost (% of initial)")
         .x_label_formatter(&|v| trim_number(*v, 3))
         .y_label_formatter(&|v| tick_label(*v))
         .label_style((FONT_FAMILY, LABEL_SIZE))
         .axis_desc_style((FONT_FAMILY, DESC_SIZE))
         .draw()
         .map_err(|e| e.to_string())?;
+    let lost_series: Vec<(f64, f64)> = t
+        .iter()
+        .zip(rows)
+        .map(|(&ti, r)| (ti, lost(r)))
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .collect();
     chart
         .draw_series(std::iter::once(PathElement::new(
-            series(|r| r.solid_mass_kg_per_m, m_scale),
+            lost_series,
             BLACK.stroke_width(2),
         )))
+        .map_err(|e| e.to_string())?
+        .label("solid lost")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(2)));
+    if let (Some(level), Some((_, label))) = (threshold, style.go_threshold.as_ref()) {
+        let orange = RGBColor(230, 120, 0);
+        // Dashed: segments of 1/80 of the time axis.
+        let n = 80;
+        let seg = (t1 - t0) / n as f64;
+        chart
+            .draw_series((0..n).step_by(2).map(|k| {
+                let a = t0 + k as f64 * seg;
+                PathElement::new(vec![(a, level), (a + seg, level)], orange.stroke_width(2))
+            }))
+            .map_err(|e| e.to_string())?
+            .label(label.clone())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], orange.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .label_font((FONT_FAMILY, LABEL_SIZE))
+        .draw()
         .map_err(|e| e.to_string())?;
     root.present().map_err(|e| e.to_string())?;
     Ok(())
