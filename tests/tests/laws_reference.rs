@@ -11,7 +11,7 @@
 //! only rounding and libm differences remain (measured: 4e-16). A wrong constant or formula
 //! shows up far above that: the printed constants carry at least four significant digits,
 //! so a one-digit error gives ≥ 1e-4. The test is skipped, with a message, when `python3` is
-//! not installed.
+//! not installed (and fails instead if `IGNIS_REQUIRE_EXTERNAL` is set, as `.ci/run` does).
 
 use std::path::Path;
 use std::process::Command;
@@ -40,6 +40,11 @@ fn reference_values() -> Option<Vec<(State, serde_json::Map<String, Value>)>> {
     {
         Ok(out) => out,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            // CI sets IGNIS_REQUIRE_EXTERNAL=1: there a skip would hide the check.
+            assert!(
+                std::env::var_os("IGNIS_REQUIRE_EXTERNAL").is_none(),
+                "python3 is not installed and IGNIS_REQUIRE_EXTERNAL is set"
+            );
             eprintln!(
                 "SKIPPED: python3 is not installed ({e}); the laws are not compared with {}",
                 script.display()

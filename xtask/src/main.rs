@@ -317,6 +317,7 @@ fn run(cli: Cli) -> Result<()> {
                 hi_k: hi,
                 jobs: args.jobs(),
                 binary: None,
+                binary_source: None,
                 slurm: sweep::SlurmOptions {
                     time,
                     mem,
@@ -339,11 +340,29 @@ fn run(cli: Cli) -> Result<()> {
                     if !bin.is_file() {
                         bail!("--binary {}: not a file", bin.display());
                     }
-                    manifest.binary = Some(bin.clone());
+                    if dir.join("manifest.json").exists() && !force {
+                        return Err(sweep::EmitError::Exists(dir.clone()).into());
+                    }
+                    // The tasks run a copy in the sweep folder, so that rebuilding xtask
+                    // (any `cargo xtask ...`) cannot change or break a queued array.
+                    let copy_dir = dir.join("bin");
+                    std::fs::create_dir_all(&copy_dir)
+                        .with_context(|| format!("creating {}", copy_dir.display()))?;
+                    let copy = copy_dir.join(bin.file_name().unwrap_or("xtask".as_ref()));
+                    if std::fs::canonicalize(&copy).ok().as_ref() != Some(&bin) {
+                        std::fs::copy(&bin, &copy).with_context(|| {
+                            format!("copying {} to {}", bin.display(), copy.display())
+                        })?;
+                    }
+                    let copy = std::fs::canonicalize(&copy)
+                        .with_context(|| format!("{}", copy.display()))?;
+                    manifest.binary = Some(copy.clone());
+                    manifest.binary_source = Some(bin.clone());
                     sweep::emit_slurm(&dir, &manifest, force)?;
                     println!(
-                        "wrote {} tasks running {} to {}: submit with `sbatch {}`, then `cargo xtask gather {}` (keep that executable unchanged until the array has run: copy it and give --binary to rebuild meanwhile)",
+                        "wrote {} tasks running {} (a copy of {}) to {}: submit with `sbatch {}`, then `cargo xtask gather {}`",
                         manifest.values.len(),
+                        copy.display(),
                         bin.display(),
                         dir.display(),
                         dir.join("sweep.sbatch").display(),

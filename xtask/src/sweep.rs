@@ -128,9 +128,13 @@ pub struct Manifest {
     pub hi_k: Option<f64>,
     /// Parallel runs per study (also the CPUs each Slurm task asks for).
     pub jobs: usize,
-    /// The xtask executable the Slurm tasks run (absolute; `None` for a local sweep).
+    /// The xtask executable the Slurm tasks run (absolute; `None` for a local sweep): a copy
+    /// in `DIR/bin/` of the one that emitted the sweep (or of `--binary`).
     #[serde(default)]
     pub binary: Option<PathBuf>,
+    /// The executable `binary` was copied from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub binary_source: Option<PathBuf>,
     /// The Slurm options of an emitted sweep.
     #[serde(default)]
     pub slurm: SlurmOptions,
@@ -469,6 +473,7 @@ mod tests {
             hi_k: None,
             jobs: 2,
             binary: Some(dir.join("bin dir").join("xtask")),
+            binary_source: None,
             slurm: SlurmOptions {
                 time: Some("1-02:00:00".into()),
                 mem: Some("4G".into()),

@@ -327,7 +327,7 @@ fn paper_pictures(tcs: &[(String, f64, f64, Option<f64>)]) -> Result<String> {
         }
     }
     s.push('\n');
-    // Fig. 4: particles by mass with velocity arrows, two hot spots without sliding.
+    // Fig. 4: particles by temperature with velocity arrows, two hot spots without sliding.
     let t4 = (tc4 + 5.0).round();
     let dir = run_pictures(
         &cases.join("plate-2spot-still.ron"),
@@ -335,7 +335,7 @@ fn paper_pictures(tcs: &[(String, f64, f64, Option<f64>)]) -> Result<String> {
         &[5e-3],
         "paper-fig4",
     )?;
-    let _ = writeln!(s, "\nFig. 4 analogue — `plate-2spot-still` at {t4} K, particles coloured by mass with velocity arrows at 5 ms:\n");
+    let _ = writeln!(s, "\nFig. 4 analogue — `plate-2spot-still` at {t4} K, particles coloured by temperature with velocity arrows at 5 ms:\n");
     if let Some(p) = copy_picture(&dir, "particles", 5e-3, &img, "fig4")? {
         let _ = writeln!(s, "![particles]({p})");
     }

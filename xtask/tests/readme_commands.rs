@@ -19,6 +19,9 @@ fn root() -> PathBuf {
 }
 
 /// The `ignis` binary of this build (target/<profile>/ignis), built if it is not there.
+/// `cargo test --workspace` (the README's and CI's test command) builds it with this suite;
+/// under `cargo test -p xtask` alone an `ignis` binary left from an earlier build would be
+/// used as it is, so run `cargo build -p ignis` first there.
 fn ignis_binary() -> PathBuf {
     let dir = Path::new(XTASK).parent().unwrap().to_path_buf();
     let exe = dir.join(format!("ignis{}", std::env::consts::EXE_SUFFIX));

@@ -211,11 +211,17 @@ fn emitted_array_runs_with_stub_slurm_and_gathers_the_table() {
     }
     let manifest: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(sweep.join("manifest.json")).unwrap()).unwrap();
-    let exe = fs::canonicalize(XTASK).unwrap();
+    // The tasks run a copy of this executable in the sweep folder, byte for byte.
+    let exe = fs::canonicalize(sweep.join("bin").join("xtask")).unwrap();
     assert_eq!(
         manifest["binary"].as_str().map(PathBuf::from),
         Some(exe.clone())
     );
+    assert_eq!(
+        manifest["binary_source"].as_str().map(PathBuf::from),
+        Some(fs::canonicalize(XTASK).unwrap())
+    );
+    assert_eq!(fs::read(&exe).unwrap(), fs::read(XTASK).unwrap());
     assert!(script.contains(&format!("BIN='{}'", exe.display())));
     assert!(!script.contains("cargo "), "{script}");
     assert!(

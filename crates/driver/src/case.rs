@@ -206,7 +206,7 @@ pub struct OutputSpec {
     /// Extra times at which fields are written (s), >= 0. Default none.
     pub times: Vec<f64>,
     /// Times at which PNG pictures are drawn (s), >= 0: θg, Tg and the particles
-    /// (coloured by mass, with velocity arrows). Default none; the final state is always
+    /// (coloured by temperature, with velocity arrows). Default none; the final state is always
     /// drawn.
     pub pictures: Vec<f64>,
     /// Whether particle snapshots (`particles.nc`) are written with each field record.
@@ -215,8 +215,10 @@ pub struct OutputSpec {
     /// A `history.csv` row every this many steps, >= 1 (plus one at every field record and
     /// one at the end). Default 10.
     pub history_every: u64,
-    /// Interval between checkpoints for `--resume` (s of simulated time), > 0; a checkpoint
-    /// is written after the first step that reaches each multiple. Default 1e-3.
+    /// Interval between checkpoints for `--resume` and `--restart-at` (s of simulated time),
+    /// positive and at least `end_time / 1000`; a checkpoint is written at t = 0, after the
+    /// first step that reaches each multiple, and at the end, and every one is kept in
+    /// `checkpoints/`. Default 1e-3.
     pub checkpoint_interval: f64,
     /// VTK files for ParaView written with each field record (`particles.pvd` +
     /// `vtk/particles_NNNNNN.vtu`, and with `all` also `fields.pvd` + `vtk/fields_NNNNNN.vti`):
@@ -522,6 +524,30 @@ impl Case {
                 )
             });
         }
+        if o.checkpoint_interval.is_finite()
+            && o.checkpoint_interval > 0.0
+            && self.end_time.is_finite()
+        {
+            // Every checkpoint is kept (for --restart-at): bound their number.
+            v.check(
+                self.end_time / o.checkpoint_interval <= 1000.0,
+                "output.checkpoint_interval",
+                || {
+                    format!(
+                        "gives more than 1000 checkpoints before end_time = {} s (each is kept; a 21 × 21 one is ~0.6 MB); use at least {:e} s",
+                        self.end_time,
+                        self.end_time / 1000.0
+                    )
+                },
+            );
+        }
+        if self.verdict.basis == VerdictBasis::OutsideHotSpots && !self.hot_spots.is_empty() {
+            let cells = g.nx.saturating_mul(g.ny);
+            let hot = self.hot_spot_cells_all().len();
+            v.check(hot < cells, "verdict.basis", || {
+                "`outside_hot_spots` needs cells outside the hot spots, but the hot spots cover every cell; use `total`".into()
+            });
+        }
         v.check(o.history_every >= 1, "output.history_every", || {
             format!("must be >= 1 step, got {}", o.history_every)
         });
@@ -568,6 +594,17 @@ impl Case {
             "",
         );
         v.finish()
+    }
+
+    /// Whether the GO criterion's burnt fraction equals the solid lost, 1 − m_s/m_s(0) of the
+    /// solid in the domain (what `history.csv` gives): with `verdict.basis: total` and no
+    /// solid leaving through open sides (`solid_at_pressure_sides: confined`, or no pressure
+    /// side). Only then do pictures draw the GO threshold over the solid lost.
+    pub fn go_fraction_is_solid_lost(&self) -> bool {
+        self.verdict.basis == VerdictBasis::Total
+            && !(self.has_open_side()
+                && self.boundaries.solid_at_pressure_sides
+                    == ignis_grid::SolidAtPressureSides::Free)
     }
 
     /// The cells of all hot spots (cell indices `i + nx·j`), sorted, each once.

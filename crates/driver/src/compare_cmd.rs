@@ -9,9 +9,10 @@
 //! own colour. The variables are the columns of `history.csv` ([`HISTORY_VARIABLES`]) and
 //! `burnt_fraction`, the fraction of the initial solid mass no longer in the domain,
 //! `1 − m_s(t)/m_s(0)` (in a box with open sides it includes solid that left; the GO
-//! criterion does not). When every run has the same `verdict.solid_fraction` `f` and counts
-//! all the solid (`verdict.basis: total`), the `burnt_fraction` panel shows the GO threshold
-//! `1 − f` as a dashed line.
+//! criterion does not). When every run has the same `verdict.solid_fraction` `f` and this
+//! is the criterion's quantity (`verdict.basis: total` and no solid leaving through open
+//! sides, [`crate::case::Case::go_fraction_is_solid_lost`]), the `burnt_fraction` panel
+//! shows the GO threshold `1 − f` as a dashed line.
 //!
 //! The picture is [`PICTURE_WIDTH`] px wide and [`PICTURE_TITLE_HEIGHT`] +
 //! [`PICTURE_PANEL_HEIGHT`] px per variable high. A directory without `history.csv`, an
@@ -21,7 +22,6 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-use crate::case::VerdictBasis;
 use crate::laws_cmd::UsageError;
 use crate::output::history::{read_history, HistoryRow};
 use crate::output::summary::{read_summary, Verdict};
@@ -169,7 +169,7 @@ fn read_run_dir(dir: &Path) -> anyhow::Result<RunDir> {
             .case
             .hot_spots
             .iter()
-            .map(|h| format!("{}", h.temperature))
+            .map(|h| crate::output::pictures::trim_number(h.temperature, 6))
             .collect();
         if !temps.is_empty() {
             label.push_str(&format!(": {} K", temps.join(", ")));
@@ -193,10 +193,10 @@ fn read_run_dir(dir: &Path) -> anyhow::Result<RunDir> {
         label,
         rows,
         solid0,
-        // The threshold applies to this panel's burnt fraction only when the criterion
-        // counts all the solid.
+        // The threshold applies to this panel's burnt fraction only when that is the
+        // criterion's quantity (all the solid counted, none leaving through open sides).
         solid_fraction: case
-            .filter(|c| c.case.verdict.basis == VerdictBasis::Total)
+            .filter(|c| c.case.go_fraction_is_solid_lost())
             .map(|c| c.case.verdict.solid_fraction),
     })
 }

@@ -76,8 +76,9 @@
 //!   too); otherwise the steps near the earlier end differ (a step was shortened to end on
 //!   it), and so does the trajectory, within the time-discretisation error.
 //! - A run stopped at GO and continued with `verdict.stop_on_go=false` takes the same steps as
-//!   a run that never stopped (the GO step is not shortened); it has one more field record, at
-//!   the GO time.
+//!   a run that never stopped (the GO step is not shortened); it has what the end of the
+//!   stopped run wrote in addition: a field record (and VTK files), a `history.csv` row and
+//!   pictures at the GO time.
 
 use std::fs;
 use std::io::IsTerminal;
@@ -180,12 +181,15 @@ pub fn load_case_str<S: AsRef<str>>(
         // All problems, one per line; the first carries the position of the error.
         let mut it = errors.iter().map(|e| {
             // A field changed by --set is not where the file says: no position then.
+            // (One path is a prefix of the other, segment by segment: `output.times` is not
+            // a prefix of `output.timesx`.)
             let overridden = overrides.iter().any(|o| {
-                let p = o.split('=').next().unwrap_or("").trim();
+                let p = strip_indices(o.split('=').next().unwrap_or("").trim());
                 let plain = strip_indices(&e.path);
-                !p.is_empty()
-                    && (plain.starts_with(&strip_indices(p))
-                        || strip_indices(p).starts_with(&plain))
+                let (a, b): (Vec<&str>, Vec<&str>) =
+                    (p.split('.').collect(), plain.split('.').collect());
+                let n = a.len().min(b.len());
+                !p.is_empty() && a[..n] == b[..n]
             });
             let mut ie = InputError::from_validation(file, source, e);
             if overridden {
@@ -876,7 +880,7 @@ fn input_err(file: &str, message: impl Into<String>) -> RunError {
 pub fn execute(loaded: &LoadedCase, opts: &RunOptions) -> Result<RunOutcome, RunError> {
     let wall = Instant::now();
     let Some(dir) = opts.out_dir.clone() else {
-        return run_loop(loaded, opts, None, None, wall);
+        return run_loop(loaded, opts, None, None, None, wall);
     };
     let dir_name = dir.display().to_string();
     if opts.resume {
@@ -888,7 +892,7 @@ pub fn execute(loaded: &LoadedCase, opts: &RunOptions) -> Result<RunOutcome, Run
             "output directory exists (use --force to overwrite its run files, or --resume to continue the run in it)",
         ));
     }
-    run_loop(loaded, opts, Some(&dir), None, wall)
+    run_loop(loaded, opts, Some(&dir), None, None, wall)
 }
 
 /// The case fields that `--set` may change when a run is resumed: the end of the run and
@@ -928,14 +932,13 @@ pub fn list_checkpoints(dir: &Path) -> Vec<(f64, PathBuf)> {
     out
 }
 
-/// Time (s) of a picture file `<name>_<t>ms.png` of a run directory, if it is one.
-fn picture_time(file_name: &str) -> Option<f64> {
+/// Time (ms, as written in the name) of a picture file `<name>_<t>ms.png`, if it is one.
+fn picture_time_ms(file_name: &str) -> Option<f64> {
     let stem = file_name.strip_suffix("ms.png")?;
     ["theta_g_", "temperature_gas_", "particles_"]
         .iter()
         .find_map(|p| stem.strip_prefix(p))
         .and_then(|t| t.parse::<f64>().ok())
-        .map(|ms| ms * 1e-3)
 }
 
 /// Continues the run in `dir` (see the module documentation, "Resume"). `given` is the case
@@ -980,8 +983,7 @@ pub fn resume(
     };
     let case_name = case_path.display().to_string();
     if let Some(given) = given {
-        let before = load_case_str(&case_name, &source, &overrides)?;
-        if before.sha256 != given.sha256 {
+        if given.source != source {
             tracing::warn!(
                 "resuming {}: using the case and overrides stored there, not {}",
                 dir_name,
@@ -997,6 +999,10 @@ pub fn resume(
     if summary_path.is_file() && !changes {
         let summary = read_summary(&summary_path).map_err(out_err)?;
         if summary.failure.is_some() {
+            tracing::warn!(
+                "{dir_name} is a failed run; `--restart-at T` restarts it from a checkpoint, \
+                 `--set numerics.min_dt=...` or `--set numerics.max_steps=...` continues it with another limit"
+            );
             return Err(RunError::Numerical {
                 summary: Box::new(summary),
             });
@@ -1012,7 +1018,14 @@ pub fn resume(
 
     let all = list_checkpoints(dir);
     let chosen = match opts.restart_at {
-        None => all.last().cloned(),
+        // The newest checkpoint, or, if the end time was moved before it, the newest one at
+        // or before the new end time.
+        None => all
+            .iter()
+            .rev()
+            .find(|(t, _)| reached(stored.case.end_time, *t))
+            .or(all.first())
+            .cloned(),
         Some(at) => {
             let found = all.iter().rev().find(|(t, _)| reached(at, *t)).cloned();
             if found.is_none() {
@@ -1046,30 +1059,62 @@ pub fn resume(
             ));
         }
     }
-    // From here on the directory is changed: the summary (the run is not finished any more),
-    // the checkpoints and pictures after the restart time, and the stored overrides.
-    let t0 = saved.as_ref().map_or(0.0, |sv| sv.model.time);
-    if changes || saved.is_none() {
-        let _ = fs::remove_file(&summary_path);
-        let _ = fs::remove_file(dir.join(files::HISTORY_PNG));
-        for (t, file) in &all {
-            if *t > t0 {
-                fs::remove_file(file).map_err(out_err)?;
-            }
-        }
-        if let Ok(entries) = fs::read_dir(dir) {
-            for e in entries.flatten() {
-                let name = e.file_name().to_string_lossy().into_owned();
-                if picture_time(&name).is_some_and(|t| t > t0 * (1.0 + 1e-9)) {
-                    fs::remove_file(e.path()).map_err(out_err)?;
-                }
-            }
-        }
-        let text = serde_json::to_string_pretty(&overrides).map_err(out_err)?;
-        crate::output::atomic_write(&dir.join(files::OVERRIDES), text.as_bytes())
-            .map_err(out_err)?;
+    if saved.is_none() {
+        tracing::warn!(
+            "resuming {dir_name}: no checkpoint in {}; the run starts again from t = 0",
+            dir.join(files::CHECKPOINTS).display()
+        );
     }
-    run_loop(&stored, opts, Some(dir), saved, wall)
+    // What changes in the directory — the summary (the run is not finished any more), the
+    // checkpoints and pictures after the restart time, the stored overrides — is done by
+    // the run loop only once the model is rebuilt from the checkpoint and the output files
+    // are reopened, so that a resume that fails on those leaves the directory as it was.
+    let t0 = saved.as_ref().map_or(0.0, |sv| sv.model.time);
+    // Pictures are named by their time in ms to 4 decimals: compare on that scale.
+    let t0_ms: f64 = format!("{:.4}", t0 * 1e3).parse().unwrap_or(0.0);
+    let mut remove = vec![summary_path, dir.join(files::HISTORY_PNG)];
+    remove.extend(all.iter().filter(|(t, _)| *t > t0).map(|(_, f)| f.clone()));
+    if let Ok(entries) = fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if picture_time_ms(&name).is_some_and(|ms| ms > t0_ms + 1e-6) {
+                remove.push(e.path());
+            }
+        }
+    }
+    let cleanup = Cleanup {
+        remove,
+        overrides: (!opts.resume_overrides.is_empty()).then(|| {
+            (
+                dir.join(files::OVERRIDES),
+                serde_json::to_string_pretty(&overrides).unwrap_or_default(),
+            )
+        }),
+    };
+    run_loop(&stored, opts, Some(dir), saved, Some(cleanup), wall)
+}
+
+/// The changes a resume makes to its run directory, applied once the run can go on.
+struct Cleanup {
+    /// Files to remove (missing ones are fine).
+    remove: Vec<PathBuf>,
+    /// `overrides.json` and its new text, if the overrides changed.
+    overrides: Option<(PathBuf, String)>,
+}
+
+impl Cleanup {
+    fn apply(self) -> Result<(), RunError> {
+        if let Some((path, text)) = &self.overrides {
+            crate::output::atomic_write(path, text.as_bytes()).map_err(out_err)?;
+        }
+        for f in &self.remove {
+            match fs::remove_file(f) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(out_err(e)),
+                _ => {}
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Removes the run files of an earlier run in `dir` (for `--force`).
@@ -1105,6 +1150,7 @@ fn run_loop(
     opts: &RunOptions,
     dir: Option<&Path>,
     saved: Option<Saved>,
+    cleanup: Option<Cleanup>,
     wall: Instant,
 ) -> Result<RunOutcome, RunError> {
     let case = &loaded.case;
@@ -1182,6 +1228,9 @@ fn run_loop(
             opts,
         )?),
     };
+    if let Some(c) = cleanup {
+        c.apply()?;
+    }
 
     let mut progress = Progress::new(opts, sched.end);
     let n_cells = model.grid().n_cells();
@@ -1354,6 +1403,12 @@ fn run_loop(
         progress.update(&model, info, st.solid0, true);
     }
     progress.finish();
+    // A resumed run that is finished before its first step (its end time is the
+    // checkpoint's): the final record, history row and pictures (each written only if not
+    // already there).
+    if let (None, Some(_), Some(s)) = (&last_info, resumed_from, sinks.as_mut()) {
+        events(&model, &mut st, &sched, s, case, 0.0, true)?;
+    }
 
     let summary = make_summary(&model, &st, loaded, wall, None);
     if let Some(s) = sinks.as_mut() {
@@ -1365,22 +1420,19 @@ fn run_loop(
                 } else {
                     format!("{title}: history")
                 },
-                go_threshold: Some((
-                    1.0 - case.verdict.solid_fraction,
-                    format!(
-                        "GO: {} % of {} consumed",
-                        crate::output::pictures::trim_number(
-                            100.0 * (1.0 - case.verdict.solid_fraction),
-                            3
+                // The threshold only where the curve is the criterion's quantity.
+                go_threshold: case.go_fraction_is_solid_lost().then(|| {
+                    (
+                        1.0 - case.verdict.solid_fraction,
+                        format!(
+                            "GO: {} % of the solid consumed",
+                            crate::output::pictures::trim_number(
+                                100.0 * (1.0 - case.verdict.solid_fraction),
+                                3
+                            )
                         ),
-                        match case.verdict.basis {
-                            crate::case::VerdictBasis::Total => "the solid",
-                            crate::case::VerdictBasis::OutsideHotSpots => {
-                                "the solid outside the hot spots"
-                            }
-                        }
-                    ),
-                )),
+                    )
+                }),
                 ..HistoryPicture::default()
             };
             draw_history(&s.dir.join(files::HISTORY_PNG), &rows, &style).map_err(out_err)?;

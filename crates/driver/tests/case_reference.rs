@@ -118,6 +118,8 @@ fn case_registry() -> Registry {
 struct Row {
     name: String,
     default: String,
+    /// The cells of the row after the name (type, unit, default, valid, meaning).
+    cells: Vec<String>,
     line: usize,
 }
 
@@ -156,6 +158,12 @@ fn documented() -> BTreeMap<String, Vec<Row>> {
                 out.get_mut(section).unwrap().push(Row {
                     name,
                     default,
+                    cells: cells
+                        .iter()
+                        .skip(1)
+                        .map(|c| c.trim().to_owned())
+                        .filter(|c| !c.is_empty())
+                        .collect(),
                     line: k + 1,
                 });
             }
@@ -207,6 +215,15 @@ fn every_case_field_and_variant_is_documented_and_nothing_else() {
         let have: BTreeSet<String> = rows.iter().map(|r| r.name.clone()).collect();
         for m in want.difference(&have) {
             problems.push(format!("`{name}`: `{m}` is not documented"));
+        }
+        // Every row gives type, unit, default, valid values and meaning (`–` where empty).
+        for r in rows.iter().filter(|r| r.cells.len() != 5) {
+            problems.push(format!(
+                "docs/cases.md:{}: `{name}.{}` needs 6 cells (name, type, unit, default, valid, meaning), has {}",
+                r.line,
+                r.name,
+                r.cells.len() + 1
+            ));
         }
         for r in rows.iter().filter(|r| !want.contains(&r.name)) {
             problems.push(format!(
@@ -274,6 +291,11 @@ fn documented_defaults_equal_the_code_defaults() {
                 serde_json::Value::Null => {
                     compared += 1;
                     row.default == "None"
+                }
+                // A unit enum variant (e.g. `upwind`, `none`, `total`).
+                serde_json::Value::String(v) => {
+                    compared += 1;
+                    row.default == *v
                 }
                 _ => true,
             };

@@ -530,8 +530,12 @@ fn a_run_stopped_at_go_continues_with_stop_on_go_false() {
     let o = resume_cli(&stopped, &[]);
     assert!(o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("finished run"));
+    let go_picture = stopped.join(format!("particles_{:.4}ms.png", t_go * 1e3));
+    assert!(go_picture.is_file(), "{}", go_picture.display());
     let o = resume_cli(&stopped, &["--set", "verdict.stop_on_go=false"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The pictures drawn at the GO time (the checkpoint resumed from) are kept.
+    assert!(go_picture.is_file(), "{}", go_picture.display());
     let a = read_summary(&once.join("summary.json")).unwrap();
     let b = read_summary(&stopped.join("summary.json")).unwrap();
     assert_eq!(b.t_end_s, 2.4e-3);
@@ -701,4 +705,39 @@ fn verdict_basis_outside_hot_spots_ignores_the_hot_spots_own_burning() {
     // Outside basis: later, with 2 % of the solid outside the hot spot gone.
     assert!(t_outside > t_total, "{burnt:?}");
     assert!(cold_at_outside_go >= 0.02 * (1.0 - 1e-9), "{burnt:?}");
+}
+
+/// A resume that cannot go on (here: `fields.nc` is damaged) leaves the run directory as it
+/// was: summary, checkpoints, stored overrides. A restart whose end time is the checkpoint's
+/// writes the final outputs there (pictures, summary at that time).
+#[test]
+fn a_failed_resume_changes_nothing_and_a_restart_to_its_own_time_finishes_there() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let o = run_cli(&hotspot(), &out, &extendable(2e-3), &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = fs::read(out.join("summary.json")).unwrap();
+    let overrides = fs::read(out.join("overrides.json")).unwrap();
+    let checkpoints = ignis::run::list_checkpoints(&out);
+    let fields = fs::read(out.join("fields.nc")).unwrap();
+    fs::write(out.join("fields.nc"), b"not a netCDF file").unwrap();
+    let o = resume_cli(&out, &["--set", "end_time=3e-3", "--restart-at", "1e-3"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("fields.nc"));
+    assert_eq!(fs::read(out.join("summary.json")).unwrap(), summary);
+    assert_eq!(fs::read(out.join("overrides.json")).unwrap(), overrides);
+    assert_eq!(ignis::run::list_checkpoints(&out), checkpoints);
+    fs::write(out.join("fields.nc"), fields).unwrap();
+
+    let o = resume_cli(&out, &["--restart-at", "1e-3", "--set", "end_time=1e-3"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = read_summary(&out.join("summary.json")).unwrap();
+    assert_eq!(s.t_end_s, 1e-3);
+    assert!(out.join("particles_1.0000ms.png").is_file());
+    assert!(!out.join("particles_2.0000ms.png").exists());
+    let times = FileReader::open(out.join("fields.nc"))
+        .unwrap()
+        .read_var_f64("time")
+        .unwrap();
+    assert_eq!(times.last(), Some(&1e-3));
 }

@@ -9,8 +9,9 @@
 //! target directory (`target/tmp/vtk-venv-VERSION`) and is reused by later runs; creating it
 //! (`pip install vtk`, with numpy and matplotlib) took 19 s on the 2-core test machine, the
 //! checks themselves under 1 s. The test is skipped, with a `SKIPPED: PyPI unreachable: …`
-//! message, only when pip cannot reach the package registry; every other failure (no python3,
-//! no venv module, a VTK read error, a mismatch) fails it.
+//! message, only when pip cannot reach the package registry (and then fails instead if
+//! `IGNIS_REQUIRE_EXTERNAL` is set, as `.ci/run` does); every other failure (no python3, no
+//! venv module, a VTK read error, a mismatch) fails it.
 //!
 //! A second test (no Python) SIGKILLs a run with VTK output after a checkpoint and checks that
 //! `--resume` leaves exactly the VTK files of an uninterrupted run.
@@ -184,6 +185,11 @@ fn paraview_vtk_reads_every_vtk_file_and_fields_nc() {
     let python = match vtk_python() {
         Ok(p) => p,
         Err(reason) => {
+            // CI sets IGNIS_REQUIRE_EXTERNAL=1: there a skip would hide the check.
+            assert!(
+                std::env::var_os("IGNIS_REQUIRE_EXTERNAL").is_none(),
+                "PyPI unreachable ({reason}) and IGNIS_REQUIRE_EXTERNAL is set"
+            );
             eprintln!("SKIPPED: PyPI unreachable: {reason}");
             return;
         }
