@@ -17,7 +17,7 @@ Exit status 0 if every key agrees, 1 otherwise.
 
 With --emit-json it runs no binary and prints the reference values instead: a JSON list of
 {"state": {t_solid, t_gas, theta_g, slip, pressure}, "values": {key: value}}, one entry per
-state. The test tests/tests/laws_reference.rs compares that with ignis-laws.
+state. The test tests/tests/references/laws_reference.rs compares that with ignis-laws.
 """
 
 import argparse

@@ -1,6 +1,6 @@
 """Reads an ignis run's VTK files and fields.nc with the real VTK library and compares them
 with the values the Rust test read from particles.nc / fields.nc (crates/driver/tests/
-vtk_paraview.rs writes them to EXPECTED.json).
+outputs/vtk_paraview.rs writes them to EXPECTED.json).
 
 Usage: python vtk_check.py EXPECTED.json
 

@@ -56,7 +56,8 @@ pub enum ExchangeSlip {
 #[serde(default, deny_unknown_fields)]
 pub struct Params {
     /// Linear solver of the pressure correction. Default [`LinearSolver::Auto`]
-    /// (sparse Cholesky up to 20 000 cells, conjugate gradient above).
+    /// (conjugate gradient when the system is strongly diagonally dominant or the grid has
+    /// more than 20 000 cells, sparse Cholesky otherwise).
     pub linear_solver: LinearSolver,
     /// Relative residual tolerance of CG, dimensionless. Default 1e-12.
     pub cg_tolerance: f64,

@@ -310,3 +310,32 @@ fn documented_defaults_equal_the_code_defaults() {
     assert!(problems.is_empty(), "{}", problems.join("\n"));
     assert!(compared > 40, "only {compared} defaults compared");
 }
+
+/// The RON examples of docs/cases.md are valid cases.
+#[test]
+fn the_case_examples_in_the_reference_are_valid() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join("docs/cases.md");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut examples = Vec::new();
+    let mut current: Option<(usize, String)> = None;
+    for (k, line) in text.lines().enumerate() {
+        match (&mut current, line.trim_start()) {
+            (None, l) if l.starts_with("```ron") => current = Some((k + 2, String::new())),
+            (Some(_), l) if l.starts_with("```") => examples.push(current.take().unwrap()),
+            (Some((_, b)), _) => {
+                b.push_str(line);
+                b.push('\n');
+            }
+            _ => {}
+        }
+    }
+    assert!(examples.len() >= 2, "{} RON examples", examples.len());
+    for (line, source) in &examples {
+        let name = format!("docs/cases.md (example at line {line})");
+        if let Err(e) = ignis::run::load_case_str(&name, source, &[] as &[String]) {
+            panic!("{e}");
+        }
+    }
+}
