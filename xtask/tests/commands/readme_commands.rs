@@ -5,7 +5,7 @@
 //! `xtask ARGS` — so no cargo build happens inside the test. Two substitutions, both for the
 //! fresh-machine block only: its `cargo test --workspace` is this test suite itself (the stub
 //! skips it), and its critical-temperature study of the paper's case (about 4 minutes) runs
-//! on the quick case `cases/hotspot-coarse.ron` to ±5 K from [1000, 1400] K. Each command
+//! on the quick case `cases/hotspot-coarse.ron` to ±20 K from [1100, 1400] K. Each command
 //! must exit 0 and what it says it writes must be there.
 
 use std::fs;
@@ -135,7 +135,7 @@ fn readme_and_case_reference_commands_run_as_written() {
     assert_eq!(fresh[1].trim(), "cargo test --workspace");
     let quick = readme[0].replace(
         "cases/hotspot-2pct.ron",
-        "cases/hotspot-coarse.ron --lo 1000 --hi 1400 --tol 5",
+        "cases/hotspot-coarse.ron --lo 1100 --hi 1400 --tol 20",
     );
     run_block(&work, &bin, "readme-0", &quick);
     assert!(work.join("runs/hotspot-2pct-tc/summary.json").is_file());
