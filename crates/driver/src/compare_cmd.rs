@@ -169,7 +169,7 @@ fn read_run_dir(dir: &Path) -> anyhow::Result<RunDir> {
             .case
             .hot_spots
             .iter()
-            .map(|h| crate::output::pictures::trim_number(h.temperature, 6))
+            .map(|h| crate::plotting::trim_number(h.temperature, 6))
             .collect();
         if !temps.is_empty() {
             label.push_str(&format!(": {} K", temps.join(", ")));

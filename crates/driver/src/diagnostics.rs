@@ -248,19 +248,18 @@ pub fn locate_path(source: &str, path: &str) -> Option<(usize, usize)> {
 /// 1-based `line`, `col` of RON `source`: the innermost field key or list element that starts
 /// before that position. `None` before the first key.
 pub fn path_at(source: &str, line: usize, col: usize) -> Option<String> {
-    let mut last: Option<Vec<Seg>> = None;
-    let mut target: Option<usize> = None;
-    let line_col = walk(source, &mut |_, _| {});
-    if let Some(k) = line_col.iter().position(|&lc| lc >= (line, col)) {
-        target = Some(k);
-    }
-    let target = target?;
-    walk(source, &mut |cur: &[Seg], at: usize| {
-        if at < target {
-            last = Some(cur.to_vec());
-        }
+    // Every key and element start with its path; the last one before the position.
+    let mut starts: Vec<(usize, Vec<Seg>)> = Vec::new();
+    let line_col = walk(source, &mut |cur: &[Seg], at: usize| {
+        starts.push((at, cur.to_vec()))
     });
-    let segs = last.filter(|s| !s.is_empty())?;
+    let target = line_col.iter().position(|&lc| lc >= (line, col))?;
+    let segs = starts
+        .into_iter()
+        .take_while(|(at, _)| *at < target)
+        .last()
+        .map(|(_, segs)| segs)
+        .filter(|s| !s.is_empty())?;
     let mut out = String::new();
     for s in segs {
         match s {

@@ -143,17 +143,7 @@ pub fn draw_overlay(
     }
     let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
     let range = |vals: &mut dyn Iterator<Item = f64>| -> (f64, f64) {
-        let (lo, hi) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-        if !(lo.is_finite() && hi.is_finite()) {
-            (0.0, 1.0)
-        } else if hi > lo {
-            (lo, hi)
-        } else {
-            let d = if lo == 0.0 { 1.0 } else { lo.abs() * 1e-3 };
-            (lo - d, hi + d)
-        }
+        finite_range(vals).map_or((0.0, 1.0), |(lo, hi)| widen(lo, hi))
     };
     let (x0, x1) = range(
         &mut curves
@@ -192,8 +182,8 @@ pub fn draw_overlay(
             .light_line_style(RGBColor(235, 235, 235))
             .x_desc(overlay.x_desc.as_str())
             .y_desc(panel.y_desc.as_str())
-            .x_label_formatter(&|v| axis_number(*v))
-            .y_label_formatter(&|v| axis_number(*v))
+            .x_label_formatter(&|v| tick_label(*v))
+            .y_label_formatter(&|v| tick_label(*v))
             .label_style((FONT_FAMILY, 16))
             .axis_desc_style((FONT_FAMILY, 18))
             .draw()
@@ -244,25 +234,6 @@ pub fn draw_overlay(
     Ok(())
 }
 
-/// A tick label: four significant digits without trailing zeros (`1600`, `0.018`, `0`),
-/// or scientific notation for very large or small magnitudes.
-fn axis_number(v: f64) -> String {
-    let a = v.abs();
-    if a < 1e-12 {
-        return "0".to_owned();
-    }
-    if !(1e-3..1e6).contains(&a) {
-        return format!("{v:.2e}");
-    }
-    let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
-    let s = format!("{v:.decimals$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_owned()
-    } else {
-        s
-    }
-}
-
 /// Ten distinct line colours (matplotlib's `tab10`), for curves told apart by colour.
 pub const PALETTE: [plotters::style::RGBColor; 10] = [
     plotters::style::RGBColor(31, 119, 180),
@@ -276,3 +247,50 @@ pub const PALETTE: [plotters::style::RGBColor; 10] = [
     plotters::style::RGBColor(188, 189, 34),
     plotters::style::RGBColor(23, 190, 207),
 ];
+
+/// `v` with `digits` significant digits, trailing zeros removed.
+pub fn trim_number(v: f64, digits: usize) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let mag = v.abs().log10().floor() as i32;
+    let decimals = (digits as i32 - 1 - mag).max(0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        s
+    }
+}
+
+/// Tick label for a colour bar or axis: plain for moderate magnitudes, else scientific.
+pub fn tick_label(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 {
+        "0".to_owned()
+    } else if (1e-3..1e5).contains(&a) {
+        trim_number(v, 4)
+    } else {
+        format!("{v:.2e}")
+    }
+}
+
+/// The smallest and largest finite value, if any.
+pub fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    values
+        .filter(|v| v.is_finite())
+        .fold(None, |acc, v| match acc {
+            None => Some((v, v)),
+            Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
+        })
+}
+
+/// Widens a degenerate range so that axes and colour bars can be drawn.
+pub fn widen(lo: f64, hi: f64) -> (f64, f64) {
+    if hi > lo {
+        (lo, hi)
+    } else {
+        let d = if lo == 0.0 { 1.0 } else { lo.abs() * 1e-3 };
+        (lo - d, hi + d)
+    }
+}

@@ -761,8 +761,21 @@ fn max_solid_temperature(model: &Model) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
+/// The pictures drawn at a time: `<name>_<t>ms.png` ([`picture_name`]).
+const PICTURE_NAMES: [&str; 3] = ["theta_g", "temperature_gas", "particles"];
+
 fn picture_name(name: &str, t: f64) -> String {
     format!("{name}_{:.4}ms.png", t * 1e3)
+}
+
+/// The inverse of [`picture_name`]: the time (ms, as written in the name) of a picture file
+/// of a run directory, if it is one.
+fn picture_time_ms(file_name: &str) -> Option<f64> {
+    let stem = file_name.strip_suffix("ms.png")?;
+    PICTURE_NAMES
+        .iter()
+        .find_map(|p| stem.strip_prefix(p)?.strip_prefix('_'))
+        .and_then(|t| t.parse::<f64>().ok())
 }
 
 fn draw_pictures(dir: &Path, model: &Model, geo: &GridGeometry) -> Result<(), RunError> {
@@ -930,15 +943,6 @@ pub fn list_checkpoints(dir: &Path) -> Vec<(f64, PathBuf)> {
     }
     out.sort_by(|a, b| a.0.total_cmp(&b.0));
     out
-}
-
-/// Time (ms, as written in the name) of a picture file `<name>_<t>ms.png`, if it is one.
-fn picture_time_ms(file_name: &str) -> Option<f64> {
-    let stem = file_name.strip_suffix("ms.png")?;
-    ["theta_g_", "temperature_gas_", "particles_"]
-        .iter()
-        .find_map(|p| stem.strip_prefix(p))
-        .and_then(|t| t.parse::<f64>().ok())
 }
 
 /// Continues the run in `dir` (see the module documentation, "Resume"). `given` is the case
@@ -1132,10 +1136,7 @@ fn clean_run_files(dir: &Path) -> Result<(), RunError> {
             files::HISTORY_PNG,
         ]
         .contains(&name.as_str())
-            || (name.ends_with("ms.png")
-                && ["theta_g_", "temperature_gas_", "particles_"]
-                    .iter()
-                    .any(|p| name.starts_with(p)));
+            || picture_time_ms(&name).is_some();
         if ours {
             fs::remove_file(e.path()).map_err(out_err)?;
         }
@@ -1244,12 +1245,7 @@ fn run_loop(
     if fresh_start {
         if let Some(s) = sinks.as_mut() {
             events(&model, &mut st, &sched, s, case, 0.0, false)?;
-            while reached(
-                model.time(),
-                st.next_checkpoint as f64 * sched.checkpoint_interval,
-            ) {
-                st.next_checkpoint += 1;
-            }
+            pass_checkpoint_times(&mut st, &sched, model.time());
             save_checkpoint(s, &model, &st, wall)?;
         } else {
             advance_schedule(&model, &mut st, &sched);
@@ -1365,14 +1361,7 @@ fn run_loop(
         match sinks.as_mut() {
             Some(s) => {
                 events(&model, &mut st, &sched, s, case, info.dt, finished)?;
-                let ck = st.next_checkpoint as f64 * sched.checkpoint_interval;
-                if !finished && reached(model.time(), ck) {
-                    while reached(
-                        model.time(),
-                        st.next_checkpoint as f64 * sched.checkpoint_interval,
-                    ) {
-                        st.next_checkpoint += 1;
-                    }
+                if !finished && pass_checkpoint_times(&mut st, &sched, model.time()) {
                     save_checkpoint(s, &model, &st, wall)?;
                 }
             }
@@ -1426,7 +1415,7 @@ fn run_loop(
                         1.0 - case.verdict.solid_fraction,
                         format!(
                             "GO: {} % of the solid consumed",
-                            crate::output::pictures::trim_number(
+                            crate::plotting::trim_number(
                                 100.0 * (1.0 - case.verdict.solid_fraction),
                                 3
                             )
@@ -1439,12 +1428,7 @@ fn run_loop(
         }
         // The final state is checkpointed too, so that the run can be extended (`--resume
         // --set end_time=...`); summary.json, written last, marks the run finished.
-        while reached(
-            model.time(),
-            st.next_checkpoint as f64 * sched.checkpoint_interval,
-        ) {
-            st.next_checkpoint += 1;
-        }
+        pass_checkpoint_times(&mut st, &sched, model.time());
         save_checkpoint(s, &model, &st, wall)?;
         write_summary(&s.dir.join(files::SUMMARY), &summary).map_err(out_err)?;
     }
@@ -1642,6 +1626,16 @@ fn events(
         st.last_history_step = Some(step);
     }
     Ok(())
+}
+
+/// Moves the next checkpoint time past `t`; whether a checkpoint time was reached.
+fn pass_checkpoint_times(st: &mut LoopState, sched: &Schedule, t: f64) -> bool {
+    let mut passed = false;
+    while reached(t, st.next_checkpoint as f64 * sched.checkpoint_interval) {
+        st.next_checkpoint += 1;
+        passed = true;
+    }
+    passed
 }
 
 fn save_checkpoint(

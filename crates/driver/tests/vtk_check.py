@@ -106,15 +106,22 @@ def time_value(ds, path, want):
         fail(f"{path}: TimeValue {vtk_to_numpy(fd)}, expected {want!r}")
 
 
-def check_vtu(path, rec, names):
-    r = vtkXMLUnstructuredGridReader()
-    r.SetFileName(path)
-    r.Update()
+def read_xml(reader, path):
+    """Reads `path` with a VTK XML reader; its output, or None (a failure noted) if VTK
+    reported a problem."""
+    reader.SetFileName(path)
+    reader.Update()
     msg = vtk_messages()
     if msg:
         fail(f"{path}: VTK reported: {msg}")
+        return None
+    return reader.GetOutput()
+
+
+def check_vtu(path, rec, names):
+    g = read_xml(vtkXMLUnstructuredGridReader(), path)
+    if g is None:
         return
-    g = r.GetOutput()
     n = len(rec["particles"]["x"])
     if g.GetNumberOfPoints() != n or g.GetNumberOfCells() != n:
         fail(f"{path}: {g.GetNumberOfPoints()} points / {g.GetNumberOfCells()} cells, expected {n}")
@@ -154,14 +161,9 @@ def close(got, want, rel=1e-12):
 
 
 def check_vti(path, rec, names, xc, yc):
-    r = vtkXMLImageDataReader()
-    r.SetFileName(path)
-    r.Update()
-    msg = vtk_messages()
-    if msg:
-        fail(f"{path}: VTK reported: {msg}")
+    img = read_xml(vtkXMLImageDataReader(), path)
+    if img is None:
         return
-    img = r.GetOutput()
     nx, ny = len(xc), len(yc)
     dims = img.GetDimensions()
     if tuple(dims) != (nx + 1, ny + 1, 2):

@@ -115,12 +115,8 @@ fn readme_and_case_reference_commands_run_as_written() {
     fs::create_dir_all(&work).unwrap();
     fs::create_dir_all(&bin).unwrap();
     #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        std::os::unix::fs::symlink(root().join("cases"), work.join("cases")).unwrap();
-        fs::write(bin.join("cargo"), CARGO_STUB).unwrap();
-        fs::set_permissions(bin.join("cargo"), fs::Permissions::from_mode(0o755)).unwrap();
-    }
+    std::os::unix::fs::symlink(root().join("cases"), work.join("cases")).unwrap();
+    crate::write_exe(&bin.join("cargo"), CARGO_STUB);
 
     let readme = sh_blocks(&root().join("README.md"));
     assert!(

@@ -9,6 +9,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use crate::write_exe;
 use ignis::output::summary::Verdict;
 use ignis::run::{execute, load_case, RunOptions};
 
@@ -42,15 +43,6 @@ echo "Submitted batch job 1"
 
 const SRUN_STUB: &str = "#!/bin/bash\nexec \"$@\"\n";
 
-fn write_exe(path: &Path, text: &str) {
-    fs::write(path, text).unwrap();
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        fs::set_permissions(path, fs::Permissions::from_mode(0o755)).unwrap();
-    }
-}
-
 fn text(o: &Output) -> String {
     format!(
         "status {:?}\nstdout:\n{}\nstderr:\n{}",
@@ -82,19 +74,24 @@ fn verdict(case: &Path, value: &str, t: f64) -> Verdict {
     .verdict
 }
 
+/// The verdicts at `temps`, one thread per temperature.
+fn verdicts(case: &Path, value: &str, temps: &[f64]) -> Vec<Verdict> {
+    std::thread::scope(|s| {
+        let h: Vec<_> = temps
+            .iter()
+            .map(|&t| s.spawn(move || verdict(case, value, t)))
+            .collect();
+        h.into_iter().map(|h| h.join().unwrap()).collect()
+    })
+}
+
 /// The table row a k-section from [LO, HI] with JOBS points per round and tolerance TOL
 /// must end with, from verdicts computed here (in parallel, one thread per temperature).
 fn expected_row(case: &Path, value: &str) -> String {
     let mut temps = vec![LO, HI];
     let mut runs = 0;
     let (mut a, mut b) = (LO, HI);
-    let v = std::thread::scope(|s| {
-        let h: Vec<_> = temps
-            .iter()
-            .map(|&t| s.spawn(move || verdict(case, value, t)))
-            .collect();
-        h.into_iter().map(|h| h.join().unwrap()).collect::<Vec<_>>()
-    });
+    let v = verdicts(case, value, &temps);
     runs += 2;
     assert_eq!(
         v,
@@ -105,13 +102,7 @@ fn expected_row(case: &Path, value: &str) -> String {
         temps = (1..=JOBS)
             .map(|k| a + (b - a) * k as f64 / (JOBS + 1) as f64)
             .collect();
-        let v = std::thread::scope(|s| {
-            let h: Vec<_> = temps
-                .iter()
-                .map(|&t| s.spawn(move || verdict(case, value, t)))
-                .collect();
-            h.into_iter().map(|h| h.join().unwrap()).collect::<Vec<_>>()
-        });
+        let v = verdicts(case, value, &temps);
         runs += JOBS;
         // The new bracket: the highest NO GO below the lowest GO.
         let go = temps

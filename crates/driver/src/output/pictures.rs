@@ -9,11 +9,14 @@
 use std::path::Path;
 
 use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::history::HistoryRow;
 use super::{FieldSnapshot, GridGeometry, ParticleSnapshot};
-use crate::plotting::{ensure_font, ColorMap, FONT_FAMILY};
+use crate::plotting::{
+    ensure_font, finite_range, tick_label, trim_number, widen, ColorMap, FONT_FAMILY,
+};
 
 /// Errors drawing a picture.
 #[derive(Debug, thiserror::Error)]
@@ -161,52 +164,6 @@ pub fn format_time(t: f64) -> String {
         (t, "s")
     };
     format!("{} {unit}", trim_number(v, 4))
-}
-
-/// `v` with `digits` significant digits, trailing zeros removed.
-pub fn trim_number(v: f64, digits: usize) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    let mag = v.abs().log10().floor() as i32;
-    let decimals = (digits as i32 - 1 - mag).max(0) as usize;
-    let s = format!("{v:.decimals$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_owned()
-    } else {
-        s
-    }
-}
-
-/// Tick label for a colour bar or axis: plain for moderate magnitudes, else scientific.
-fn tick_label(v: f64) -> String {
-    let a = v.abs();
-    if a == 0.0 {
-        "0".to_owned()
-    } else if (1e-3..1e5).contains(&a) {
-        trim_number(v, 4)
-    } else {
-        format!("{v:.2e}")
-    }
-}
-
-fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
-    values
-        .filter(|v| v.is_finite())
-        .fold(None, |acc, v| match acc {
-            None => Some((v, v)),
-            Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
-        })
-}
-
-/// Widens a degenerate range so that axes and colour bars can be drawn.
-fn widen(lo: f64, hi: f64) -> (f64, f64) {
-    if hi > lo {
-        (lo, hi)
-    } else {
-        let d = if lo == 0.0 { 1.0 } else { lo.abs() * 1e-3 };
-        (lo - d, hi + d)
-    }
 }
 
 const TITLE_SIZE: i32 = 26;
@@ -694,14 +651,7 @@ fn draw_history_inner(
         .map_err(|e| e.to_string())?
         .label("max solid temperature")
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], solid.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(160, 160, 160))
-        .label_font((FONT_FAMILY, LABEL_SIZE))
-        .draw()
-        .map_err(|e| e.to_string())?;
+    draw_legend(&mut chart)?;
 
     let mut chart = ChartBuilder::on(&bottom)
         .margin(MARGIN)
@@ -736,21 +686,30 @@ fn draw_history_inner(
         .label("solid lost")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(2)));
     if let (Some(level), Some((_, label))) = (threshold, style.go_threshold.as_ref()) {
-        let orange = RGBColor(230, 120, 0);
-        // Dashed: segments of 1/80 of the time axis.
-        let n = 80;
-        let seg = (t1 - t0) / n as f64;
+        let orange = RGBColor(230, 120, 0).stroke_width(2);
         chart
-            .draw_series((0..n).step_by(2).map(|k| {
-                let a = t0 + k as f64 * seg;
-                PathElement::new(vec![(a, level), (a + seg, level)], orange.stroke_width(2))
-            }))
+            .draw_series(std::iter::once(DashedPathElement::new(
+                vec![(t0, level), (t1, level)],
+                8,
+                6,
+                orange,
+            )))
             .map_err(|e| e.to_string())?
             .label(label.clone())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], orange.stroke_width(2))
-            });
+            .legend(move |(x, y)| DashedPathElement::new(vec![(x, y), (x + 24, y)], 6, 4, orange));
     }
+    draw_legend(&mut chart)?;
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// The legend box of a history panel, upper left.
+fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperLeft)
@@ -758,9 +717,7 @@ fn draw_history_inner(
         .border_style(RGBColor(160, 160, 160))
         .label_font((FONT_FAMILY, LABEL_SIZE))
         .draw()
-        .map_err(|e| e.to_string())?;
-    root.present().map_err(|e| e.to_string())?;
-    Ok(())
+        .map_err(|e| e.to_string())
 }
 
 #[cfg(test)]
