@@ -104,6 +104,10 @@ use crate::output::vtk::VtkWriter;
 use crate::output::{FieldSnapshot, GridGeometry, ParticleSnapshot, CELL_VARIABLES};
 use crate::overrides::apply_set_args;
 
+/// How often a step may be shortened for its accuracy limits
+/// ([`ignis_solver::StepError::TooLong`]) before it is taken as it is.
+const MAX_SHORTENINGS: u32 = 30;
+
 /// File names inside the output directory.
 pub mod files {
     /// The case text as given.
@@ -497,51 +501,11 @@ fn initial_dt(case: &Case, model: &Model) -> f64 {
     if let Some(dt) = case.numerics.initial_dt {
         return dt;
     }
-    let p = &case.numerics.solver;
-    let g = model.grid();
-    let h = g.dx().min(g.dy());
-    let cells = model.cells();
-    let gas = model.gas();
-    let mut umax = 0.0f64;
-    let mut best = f64::INFINITY;
-    let mut rho_min = f64::INFINITY;
-    let mut cl_max = 0.0f64;
-    for c in 0..g.n_cells() {
-        umax = umax
-            .max(gas.velocity_x[c].hypot(gas.velocity_y[c]))
-            .max(cells.velocity_solid_x[c].hypot(cells.velocity_solid_y[c]));
-        if gas.mass[c] > 0.0 {
-            rho_min = rho_min.min(cells.density_gas[c]);
-        }
-        if cells.solid_mass[c] > 0.0 {
-            cl_max = cl_max.max(
-                model
-                    .material()
-                    .solid_deviatoric_wave_speed(cells.density_solid[c]),
-            );
-        }
-    }
-    for (_, wall) in [Side::Left, Side::Right, Side::Bottom, Side::Top]
-        .iter()
-        .map(|&s| (s, case.boundaries.side(s)))
-    {
-        if let BoundaryCondition::MovingWall { velocity, .. } = wall {
-            umax = umax.max(velocity.abs());
-        }
-    }
-    if umax > 0.0 {
-        best = best.min(p.cfl_advective * h / umax);
-    }
-    if cl_max > 0.0 {
-        best = best.min(p.cfl_elastic * h / (cl_max + umax));
-    }
-    if p.gas_viscosity && rho_min.is_finite() {
-        best = best.min(p.viscous_number * h * h * rho_min / model.material().mu_gas);
-    }
-    if !best.is_finite() {
-        // Nothing moves and nothing bounds Δt: start from a thousandth of the run.
-        best = case.end_time * 1e-2;
-    }
+    // A tenth of what the state allows (the model's own rule); with nothing moving and no
+    // explicit term, a thousandth of the run.
+    let best = model
+        .state_dt_limit()
+        .map_or(case.end_time * 1e-2, |(dt, _)| dt);
     (0.1 * best).min(case.end_time)
 }
 
@@ -1285,9 +1249,36 @@ fn run_loop(
         }
 
         let mut tries = 0u32;
+        let mut shortened = 0u32;
+        let mut checked = true;
+        let mut last_overshoot = f64::INFINITY;
         let info = loop {
-            match model.step(dt) {
+            let result = if checked {
+                model.step_within_limits(dt)
+            } else {
+                model.step(dt)
+            };
+            match result {
                 Ok(info) => break info,
+                // Over its accuracy limits: retry at the Δt they give (not a failure).
+                // A change that does not shrink with the step (a discrete event: the last
+                // particle of a cell burnt out) cannot be met by shortening: once the
+                // overshoot no longer halves, or after MAX_SHORTENINGS, the step is taken
+                // as it is.
+                Err(StepError::TooLong {
+                    suggested,
+                    dt: tried,
+                    ..
+                }) if suggested > 0.0 => {
+                    let overshoot = tried / suggested;
+                    shortened += 1;
+                    if overshoot > 0.5 * last_overshoot || shortened > MAX_SHORTENINGS {
+                        checked = false;
+                    } else {
+                        dt = suggested;
+                    }
+                    last_overshoot = overshoot;
+                }
                 Err(e) if tries < case.numerics.max_retries => {
                     tracing::debug!("step rejected ({e}); retrying with Δt = {:e} s", 0.5 * dt);
                     tries += 1;
@@ -1739,6 +1730,10 @@ fn fail(
             (ij(*cell), "volume_residual".to_owned(), *value)
         }
         StepError::LinearSolver { .. } => (None, "linear_solver".to_owned(), f64::NAN),
+        StepError::TooLong { dt, cell, .. } => (cell.and_then(ij), "time_step".to_owned(), *dt),
+        StepError::SolidMomentum { residual, .. } => {
+            (None, "solid_momentum_residual".to_owned(), *residual)
+        }
         StepError::Exchange { cell, .. } => (ij(*cell), "exchange".to_owned(), f64::NAN),
     };
     let failure = Failure {

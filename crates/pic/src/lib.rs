@@ -75,6 +75,7 @@
 //!   [`CellSums`].
 
 pub mod burn;
+pub mod implicit;
 pub mod particles;
 pub mod shape;
 pub mod stress;
@@ -84,6 +85,7 @@ mod params;
 mod scatter;
 
 pub use burn::{BurnInfo, BurnRate};
+pub use implicit::{NodalStiffness, StressLinearisation};
 pub use params::{PicError, SolidParams, TransferParams};
 pub use particles::{CellSeed, Columns, ColumnsMut, Particles, Totals, COLUMN_NAMES, N_COLUMNS};
 pub use scatter::CHUNK;

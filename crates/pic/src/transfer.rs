@@ -180,6 +180,8 @@ pub struct Transfer<S: ShapeFunction<K> = Bilinear, const K: usize = 2> {
     open: [bool; 4],
     nodes: Scatter<8>,
     cells: Scatter<5>,
+    /// The scatter of the implicit stiffness (crate::implicit).
+    stiff: Scatter<{ crate::implicit::STENCIL_VALUES }>,
     /// Interleaved nodal values gathered by grid_to_particles.
     gather: Vec<[f64; 8]>,
     /// Set by particles_to_grid when the particles are out of order.
@@ -239,6 +241,7 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
             open,
             nodes: Scatter::default(),
             cells: Scatter::default(),
+            stiff: Scatter::default(),
             gather: vec![[0.0; 8]; grid.n_nodes()],
             sort_pending: false,
             keep: Vec::new(),
@@ -695,6 +698,20 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
     }
 
     /// The keep-flag buffer, for the burn module.
+    pub(crate) fn geometry(&self) -> Geometry {
+        self.geo
+    }
+
+    pub(crate) fn shape(&self) -> &S {
+        &self.shape
+    }
+
+    pub(crate) fn stiffness_scatter(
+        &mut self,
+    ) -> &mut Scatter<{ crate::implicit::STENCIL_VALUES }> {
+        &mut self.stiff
+    }
+
     pub(crate) fn keep_buffer(&mut self) -> &mut Vec<bool> {
         &mut self.keep
     }

@@ -16,15 +16,17 @@
 //! The discrete scheme is written up in docs/numerics.md, "The coupled time step
 //! (ignis-solver)".
 
+mod anderson;
 pub mod exchange;
 mod model;
 mod params;
 pub mod pressure;
 mod solid;
+mod solid_momentum;
 
 pub use model::{Budgets, CellView, Checkpoint, GasState, Model, VANISHING_FRACTION};
 pub use params::{
-    Advection, DtLimit, ExchangeSlip, Params, Quantity, ReactionModel, SetupError, StageSeconds,
-    StepError, StepInfo,
+    Advection, DtLimit, ExchangeSlip, Params, Quantity, ReactionModel, SetupError, SolidStress,
+    StageSeconds, StepError, StepInfo,
 };
 pub use pressure::LinearSolver;

@@ -532,6 +532,11 @@ pub struct Model {
     heat_gas: Vec<f64>,
     view: CellView,
     system: PressureSystem,
+    /// Anderson mixing of the outer iterations.
+    anderson: crate::anderson::Anderson,
+    /// Scratch: 1/p weights of the mixing, and the plain update.
+    anderson_weight: Vec<f64>,
+    anderson_plain: Vec<f64>,
     w: Work,
     /// Face-normal relative velocity `ug − us` of the last step (x-faces, y-faces).
     face_slip_x: Vec<f64>,
@@ -605,7 +610,13 @@ impl Model {
                 });
             }
         }
-        let solid = SolidPhase::new(&grid, &boundaries, &material, particles)?;
+        let solid = SolidPhase::new(
+            &grid,
+            &boundaries,
+            &material,
+            particles,
+            params.solid_stress,
+        )?;
         let coupling = boundaries.coupling_factors(&grid).into_vec();
         let mut plate = Vec::new();
         for side in Side::ALL {
@@ -630,6 +641,9 @@ impl Model {
             face_slip_y: vec![0.0; grid.n_yfaces()],
             plate,
             system: PressureSystem::new(grid.nx(), grid.ny()),
+            anderson: crate::anderson::Anderson::new(grid.n_cells()),
+            anderson_weight: vec![0.0; grid.n_cells()],
+            anderson_plain: vec![0.0; grid.n_cells()],
             w: Work::new(&grid),
             view: CellView::new(n),
             heat_solid: vec![0.0; n],
@@ -842,6 +856,33 @@ impl Model {
     /// # Errors
     /// [`StepError`] for a rejected step: retry with a smaller Δt.
     pub fn step(&mut self, dt: f64) -> Result<StepInfo, StepError> {
+        self.step_impl(dt, None)
+    }
+
+    /// [`Model::step`], rejecting (state unchanged) a step whose burnt fraction,
+    /// temperature change or pressure change exceeds [`Params::step_overshoot`] times its
+    /// limit ([`Params::max_burn_fraction`], [`Params::max_temperature_change`],
+    /// [`Params::max_pressure_change`], each times [`Params::time_step_factor`]):
+    /// [`StepError::TooLong`] then carries the Δt the limits give, to retry with. This is
+    /// the step the driver takes; [`Model::step`] accepts any step (for fixed-Δt
+    /// verification).
+    ///
+    /// # Errors
+    /// As [`Model::step`], and [`StepError::TooLong`].
+    pub fn step_within_limits(&mut self, dt: f64) -> Result<StepInfo, StepError> {
+        self.step_impl(dt, Some(self.params.step_overshoot))
+    }
+
+    fn limit_cell(&self, limit: DtLimit) -> Option<usize> {
+        match limit {
+            DtLimit::TemperatureChange => Some(self.w.dtemp_cell),
+            DtLimit::PressureChange => Some(self.w.dp_cell),
+            DtLimit::BurnFraction => Some(self.w.burn_cell),
+            _ => None,
+        }
+    }
+
+    fn step_impl(&mut self, dt: f64, overshoot: Option<f64>) -> Result<StepInfo, StepError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(StepError::BadTimeStep { dt });
         }
@@ -874,13 +915,24 @@ impl Model {
         lap(&mut stages.exchange, &mut clock);
 
         // 3. Explicit forces, implicit drag in closed form per cell.
-        self.solid.predict(
-            &self.grid,
-            dt,
-            &mut self.w.usx,
-            &mut self.w.usy,
-            self.params.solid_fixed,
-        );
+        let solid_iterations = self
+            .solid
+            .predict(
+                &self.grid,
+                &self.boundaries,
+                dt,
+                self.time,
+                &mut self.w.usx,
+                &mut self.w.usy,
+                self.params.solid_fixed,
+                self.params.solid_tolerance,
+                self.params.solid_max_iterations,
+            )
+            .map_err(|info| StepError::SolidMomentum {
+                time: self.time,
+                iterations: info.iterations,
+                residual: info.residual,
+            })?;
         self.forces_and_drag(dt);
         lap(&mut stages.drag, &mut clock);
 
@@ -889,15 +941,28 @@ impl Model {
             self.solve_pressure(dt, &mut stages, timers)?;
         let mut clock = timers.then(Instant::now);
 
-        // 5. Range checks before anything is committed.
+        // 5. Range checks and the step's accuracy before anything is committed.
         self.check_new_state()?;
+        let (burn_frac, max_dp, max_dtg) = self.measure_changes();
+        if let Some(overshoot) = overshoot {
+            let (ok, limit) = self.accuracy_dt(dt, burn_frac, max_dp, max_dtg);
+            if dt > overshoot * ok {
+                return Err(StepError::TooLong {
+                    time: self.time,
+                    dt,
+                    suggested: ok,
+                    limit,
+                    cell: self.limit_cell(limit),
+                });
+            }
+        }
 
         // 6. Commit: gas transport with the same face fluxes, velocities, budgets.
-        let (max_dp, max_dtg) = self.commit_gas(dt);
+        self.commit_gas(dt);
         lap(&mut stages.transport, &mut clock);
 
         // 7. Solid: velocity increments to nodes, burn, G2P.
-        let (burn_frac, sec_burn, sec_p2g) = self.commit_solid(dt);
+        let (sec_burn, sec_p2g) = self.commit_solid(dt);
         self.hold_plate_gas();
         self.view.drag_coefficient.copy_from_slice(&self.w.kgs);
         self.view
@@ -914,12 +979,7 @@ impl Model {
 
         // 8. Next time step.
         let (dt_next, limit) = self.next_dt(dt, burn_frac, max_dp, max_dtg);
-        let limit_cell = match limit {
-            DtLimit::TemperatureChange => Some(self.w.dtemp_cell),
-            DtLimit::PressureChange => Some(self.w.dp_cell),
-            DtLimit::BurnFraction => Some(self.w.burn_cell),
-            _ => None,
-        };
+        let limit_cell = self.limit_cell(limit);
         Ok(StepInfo {
             dt,
             time: self.time,
@@ -929,6 +989,7 @@ impl Model {
             outer_iterations,
             outer_residual,
             linear_iterations,
+            solid_iterations,
             direct_solver: direct,
             max_burn_fraction: burn_frac,
             max_pressure_change: max_dp,
@@ -1743,7 +1804,11 @@ impl Model {
             let half = 0.5 * d;
             let dpn = (pressure - w.p[c]) / half;
             let ug = n * uhg - beta_g * dpn;
-            let us = n * uhs - beta_s * dpn;
+            // A confining side holds the solid (A14): no solid crosses it, and its
+            // face velocity is the side's, zero (the particles' nodes on the side are
+            // held at zero normal velocity, `solid::solid_node_conditions`).
+            let held = b.solid_held(side);
+            let us = if held { 0.0 } else { n * uhs - beta_s * dpn };
             let (qg, hg) = if ug >= 0.0 {
                 (w.mg1[c] / v, w.hg1[c])
             } else {
@@ -1757,7 +1822,8 @@ impl Model {
             let qs = if us >= 0.0 { w.ms1[c] / v } else { 0.0 };
             let fg = area * ug * qg;
             let fs = area * us * qs;
-            let coef = dt * area / half * (beta_g * qg / w.rho_g[c] + beta_s * qs / w.rho_s[c]);
+            let solid_coef = if held { 0.0 } else { beta_s * qs / w.rho_s[c] };
+            let coef = dt * area / half * (beta_g * qg / w.rho_g[c] + solid_coef);
             FaceOut {
                 fg,
                 fh: fg * hg,
@@ -1942,6 +2008,7 @@ impl Model {
         timers: bool,
     ) -> Result<(usize, f64, usize, bool), StepError> {
         self.w.p.copy_from_slice(&self.gas.pressure);
+        self.anderson.reset();
         let mut lin_iters = 0;
         let mut direct = false;
         let mut last = f64::INFINITY;
@@ -1985,6 +2052,26 @@ impl Model {
                 })?;
             lin_iters += info.iterations;
             direct = info.direct;
+            // Anderson mixing of the Newton updates (crate::anderson), unless a cell
+            // needs the positivity safeguard below (the mixing assumes p + δ).
+            let n = self.grid.n_cells();
+            let guarded = (0..n).any(|c| self.w.rhs[c] < -0.5 * self.w.p[c]);
+            if guarded {
+                self.anderson.reset();
+            } else {
+                for c in 0..n {
+                    self.anderson_weight[c] = 1.0 / self.w.p[c];
+                }
+                self.anderson_plain.copy_from_slice(&self.w.rhs);
+                if self
+                    .anderson
+                    .mix(&self.w.p, &mut self.w.rhs, &self.anderson_weight)
+                    && (0..n).any(|c| self.w.rhs[c] < -0.5 * self.w.p[c])
+                {
+                    self.w.rhs.copy_from_slice(&self.anderson_plain);
+                    self.anderson.reset();
+                }
+            }
             // Newton update, kept positive cell by cell: where the linearised step
             // would take a cell below half its pressure (a gas expanding into the space
             // the solid left, where the volume Mg/ρg ∝ 1/p makes the linearisation in p
@@ -2047,26 +2134,26 @@ impl Model {
         Ok(())
     }
 
-    /// Commits the gas state; returns the largest relative pressure change and the
-    /// largest temperature change (in units of R0T²/E) of the step.
-    fn commit_gas(&mut self, dt: f64) -> (f64, f64) {
+    /// The accuracy measures of the solved (not yet committed) step: the largest burnt
+    /// fraction of a cell's solid, the largest relative pressure change and the largest
+    /// temperature change (in units of R0T²/E), with their cells in `w`.
+    fn measure_changes(&mut self) -> (f64, f64, f64) {
         let g = self.grid;
         let v = g.cell_volume();
         let floor = MASS_FLOOR * v;
         let w = &mut self.w;
-        let mut max_dp = 0.0f64;
-        let max_dt = w.max_dtemp;
+        let mut burn = 0.0f64;
+        for c in 0..g.n_cells() {
+            if w.mst[c] > 0.0 && w.burnt[c] / w.mst[c] > burn {
+                burn = w.burnt[c] / w.mst[c];
+                w.burn_cell = c;
+            }
+        }
         let p_floor = self.params.pressure_change_floor
             * self.gas.pressure.iter().fold(0.0f64, |a, &p| a.max(p));
-        let mut work_total = 0.0;
-        let mut diss_total = 0.0;
-        let mut dheat_total = 0.0;
+        let mut max_dp = 0.0f64;
         for c in 0..g.n_cells() {
-            let p = w.p[c];
-            let p0 = self.gas.pressure[c];
-            work_total += w.work[c];
-            diss_total += w.diss[c];
-            dheat_total += w.dheat[c];
+            let (p, p0) = (w.p[c], self.gas.pressure[c]);
             let mg = w.mg_new[c].max(0.0);
             // A cell whose gas is vanishing (θg below VANISHING_FRACTION before or after
             // the step) does not set the pressure-change limit: its pressure is the
@@ -2084,6 +2171,25 @@ impl Model {
                     w.dp_cell = c;
                 }
             }
+        }
+        (burn, max_dp, w.max_dtemp)
+    }
+
+    /// Commits the gas state.
+    fn commit_gas(&mut self, dt: f64) {
+        let g = self.grid;
+        let v = g.cell_volume();
+        let floor = MASS_FLOOR * v;
+        let w = &mut self.w;
+        let mut work_total = 0.0;
+        let mut diss_total = 0.0;
+        let mut dheat_total = 0.0;
+        for c in 0..g.n_cells() {
+            let p = w.p[c];
+            work_total += w.work[c];
+            diss_total += w.diss[c];
+            dheat_total += w.dheat[c];
+            let mg = w.mg_new[c].max(0.0);
             self.gas.mass[c] = mg;
             if mg > floor {
                 self.gas.velocity_x[c] = w.pnx[c] / mg;
@@ -2107,19 +2213,13 @@ impl Model {
         self.budgets.kinetic_dissipation += diss_total;
         self.budgets.drag_heating += dheat_total;
         self.budgets.source_energy += w.qs.iter().sum::<f64>();
-        (max_dp, max_dt)
     }
 
     /// Solid update: nodal velocity increments from the cell solution, burn, G2P.
-    /// Returns the largest burnt fraction of a cell.
-    fn commit_solid(&mut self, dt: f64) -> (f64, f64, f64) {
+    /// Returns the seconds of the burn and of the P2G.
+    fn commit_solid(&mut self, dt: f64) -> (f64, f64) {
         let w = &mut self.w;
-        let mut frac = 0.0f64;
         for c in 0..self.grid.n_cells() {
-            if w.mst[c] > 0.0 && w.burnt[c] / w.mst[c] > frac {
-                frac = w.burnt[c] / w.mst[c];
-                w.burn_cell = c;
-            }
             self.view.reaction_rate[c] = w.rate[c];
         }
         let sink = self.solid.advance(
@@ -2186,7 +2286,7 @@ impl Model {
         }
         self.budgets.solid_outflow += sink.outflow;
         self.budgets.enthalpy_outflow += sink.outflow_enthalpy;
-        (frac, sec_burn, sec_p2g)
+        (sec_burn, sec_p2g)
     }
 
     /// The gas of a plate cell keeps the wall's tangential velocity (A9): what the
@@ -2211,14 +2311,22 @@ impl Model {
         }
     }
 
-    fn next_dt(&self, dt: f64, burn_frac: f64, max_dp: f64, max_dtemp: f64) -> (f64, DtLimit) {
+    /// The limits of Δt that the present state sets, before any step is taken: the
+    /// advective CFL (fastest gas, solid or moving wall), the explicit gas viscosity and,
+    /// with [`crate::SolidStress::Explicit`], the elastic CFL and the solid's explicit
+    /// viscosity — each times [`Params::time_step_factor`]. `None` if nothing bounds Δt
+    /// (a state at rest without explicit terms). The one Δt rule: [`StepInfo::dt_next`]
+    /// is the smaller of this, the accuracy limits of the step just taken and the growth
+    /// limit; the driver starts from a tenth of it.
+    pub fn state_dt_limit(&self) -> Option<(f64, DtLimit)> {
         let g = &self.grid;
         let p = &self.params;
+        let f = p.time_step_factor;
         let h = g.dx().min(g.dy());
-        let mut best = (p.max_dt_growth * dt, DtLimit::Growth);
+        let mut best: Option<(f64, DtLimit)> = None;
         let mut consider = |v: f64, why: DtLimit| {
-            if v < best.0 {
-                best = (v, why);
+            if best.is_none_or(|(b, _)| v < b) {
+                best = Some((v, why));
             }
         };
         let mut umax = 0.0f64;
@@ -2231,52 +2339,92 @@ impl Model {
                 rho_min = rho_min.min(self.view.density_gas[c]);
             }
         }
-        if umax > 0.0 {
-            consider(p.cfl_advective * h / umax, DtLimit::AdvectiveCfl);
+        for side in Side::ALL {
+            if let Some((u, _)) = self.boundaries.side(side).tangential_velocity_at(self.time) {
+                umax = umax.max(u.abs());
+            }
         }
-        // A fixed bed does not move: no elastic limit.
-        let elastic = if p.solid_fixed {
-            None
-        } else {
-            self.solid
-                .max_wave_speed(&self.material, &self.view.density_solid)
-        };
-        if let Some(cl) = elastic {
-            consider(p.cfl_elastic * h / (cl + umax), DtLimit::ElasticCfl);
+        if umax > 0.0 {
+            consider(f * p.cfl_advective * h / umax, DtLimit::AdvectiveCfl);
         }
         if p.gas_viscosity && rho_min.is_finite() {
             consider(
-                p.viscous_number * h * h * rho_min / self.material.mu_gas,
+                f * p.viscous_number * h * h * rho_min / self.material.mu_gas,
                 DtLimit::Viscous,
             );
         }
-        // The solid viscous stress (6) is explicit on the particles: the same diffusion
-        // number on ν_s = (μ2 + 2μ)/ρs (a hot spot on a fine grid hits this before the
-        // elastic CFL: at Δx = 76 µm, 1.4e-9 s against 1.0e-8 s).
-        let mu_s = self.material.bulk_viscosity + 2.0 * self.material.shear_viscosity;
-        if elastic.is_some() && mu_s > 0.0 {
-            let rho_s = self
-                .view
-                .density_solid
-                .iter()
-                .zip(&self.view.solid_mass)
-                .filter(|(_, &ms)| ms > 0.0)
-                .fold(f64::INFINITY, |a, (&r, _)| a.min(r));
-            if rho_s.is_finite() {
-                consider(p.viscous_number * h * h * rho_s / mu_s, DtLimit::Viscous);
+        // The explicit solid stress: the elastic CFL and the solid's viscosity (a fixed
+        // bed does not move: neither applies).
+        if p.solid_stress == crate::SolidStress::Explicit && !p.solid_fixed {
+            if let Some(cl) = self
+                .solid
+                .max_wave_speed(&self.material, &self.view.density_solid)
+            {
+                consider(f * p.cfl_elastic * h / (cl + umax), DtLimit::ElasticCfl);
+                // The same diffusion number on ν_s = (μ2 + 2μ)/ρs (a hot spot on a fine
+                // grid hits this before the elastic CFL: at Δx = 76 µm, 1.4e-9 s against
+                // 1.0e-8 s).
+                let mu_s = self.material.bulk_viscosity + 2.0 * self.material.shear_viscosity;
+                let rho_s = self
+                    .view
+                    .density_solid
+                    .iter()
+                    .zip(&self.view.solid_mass)
+                    .filter(|(_, &ms)| ms > 0.0)
+                    .fold(f64::INFINITY, |a, (&r, _)| a.min(r));
+                if mu_s > 0.0 && rho_s.is_finite() {
+                    consider(
+                        f * p.viscous_number * h * h * rho_s / mu_s,
+                        DtLimit::Viscous,
+                    );
+                }
             }
         }
+        best
+    }
+
+    fn next_dt(&self, dt: f64, burn_frac: f64, max_dp: f64, max_dtemp: f64) -> (f64, DtLimit) {
+        let p = &self.params;
+        let mut best = self.accuracy_dt(dt, burn_frac, max_dp, max_dtemp);
+        if p.max_dt_growth * dt < best.0 {
+            best = (p.max_dt_growth * dt, DtLimit::Growth);
+        }
+        if let Some((v, why)) = self.state_dt_limit() {
+            if v < best.0 {
+                best = (v, why);
+            }
+        }
+        best
+    }
+
+    /// The Δt the accuracy limits give after a step of length `dt` with these changes
+    /// (each change taken as proportional to Δt); infinite if nothing changed.
+    fn accuracy_dt(&self, dt: f64, burn_frac: f64, max_dp: f64, max_dtemp: f64) -> (f64, DtLimit) {
+        let p = &self.params;
+        let f = p.time_step_factor;
+        let mut best = (f64::INFINITY, DtLimit::Growth);
+        let mut consider = |v: f64, why: DtLimit| {
+            if v < best.0 {
+                best = (v, why);
+            }
+        };
         if burn_frac > 0.0 {
-            consider(dt * p.max_burn_fraction / burn_frac, DtLimit::BurnFraction);
+            consider(
+                f * dt * p.max_burn_fraction / burn_frac,
+                DtLimit::BurnFraction,
+            );
         }
         if max_dtemp > 0.0 {
             consider(
-                dt * p.max_temperature_change / max_dtemp,
+                f * dt * p.max_temperature_change / max_dtemp,
                 DtLimit::TemperatureChange,
             );
         }
         if max_dp > 0.0 {
-            consider(dt * p.max_pressure_change / max_dp, DtLimit::PressureChange);
+            consider(
+                f * dt * p.max_pressure_change / max_dp,
+                DtLimit::PressureChange,
+            );
         }
         best
     }

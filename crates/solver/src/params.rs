@@ -50,6 +50,25 @@ pub enum ExchangeSlip {
     CellMean,
 }
 
+/// How the solid's stress enters the nodal momentum update (docs/numerics.md, "The
+/// solid's stress, implicit").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolidStress {
+    /// The stress of the start of the step as an explicit force, with the elastic CFL
+    /// ([`Params::cfl_elastic`]) and the solid's explicit viscous limit
+    /// ([`Params::viscous_number`]) on Δt. Default.
+    #[default]
+    Explicit,
+    /// Experimental: the stress the particles carry at the end of the step — deviatoric
+    /// elastic (22) with the tangent of the cap (23), and viscous (6) — linearised in the
+    /// new nodal velocity and solved for it (backward Euler in the stress; no elastic or
+    /// viscous limit on Δt). Verified on a viscous layer and an elastic shear mode; on the
+    /// hot-spot cases it over-fills the corner cells once Δt exceeds the explicit limit
+    /// several times (docs/numerics.md, "The solid's stress, implicit").
+    Implicit,
+}
+
 /// Numerical parameters of [`crate::Model`]. A RON case names only the fields it
 /// changes (`#[serde(default)]`); unknown fields are errors.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -95,15 +114,26 @@ pub struct Params {
     pub solid_fixed: bool,
     /// Include the interphase heat exchange (18). Default true (false only for tests).
     pub heat_exchange: bool,
-    /// Elastic CFL number: `Δt ≤ cfl_elastic · min(Δx, Δy) / (c_G + |u|max)` with
-    /// `c_G = √(G/ρs)` the speed of the waves of the particles' explicit deviatoric stress
-    /// (the solid's bulk stiffness is implicit, through the pressure equation). Default 0.4.
+    /// How the solid's stress enters the momentum update. Default
+    /// [`SolidStress::Explicit`].
+    pub solid_stress: SolidStress,
+    /// Relative residual tolerance of the conjugate gradient of the implicit solid
+    /// momentum (`‖r‖ ≤ tol ‖b‖`), dimensionless. Default 1e-10.
+    pub solid_tolerance: f64,
+    /// Largest number of CG iterations of the implicit solid momentum; a solve that does
+    /// not converge within them rejects the step. Default 2000.
+    pub solid_max_iterations: usize,
+    /// Elastic CFL number of [`SolidStress::Explicit`]:
+    /// `Δt ≤ cfl_elastic · min(Δx, Δy) / (c_G + |u|max)` with `c_G = √(G/ρs)` the speed of
+    /// the waves of the particles' explicit deviatoric stress (the solid's bulk stiffness
+    /// is implicit, through the pressure equation). Default 0.4; unused when the stress
+    /// is implicit.
     pub cfl_elastic: f64,
     /// Advective CFL number: `Δt ≤ cfl_advective · min(Δx, Δy) / max |u|`. Default 0.5.
     pub cfl_advective: f64,
     /// Explicit viscosity bound, for the gas `Δt ≤ viscous_number · min(Δx, Δy)² ρg / μg`
-    /// and for the solid `Δt ≤ viscous_number · min(Δx, Δy)² ρs / (μ2 + 2μ)`.
-    /// Default 0.2.
+    /// and, with [`SolidStress::Explicit`], for the solid
+    /// `Δt ≤ viscous_number · min(Δx, Δy)² ρs / (μ2 + 2μ)`. Default 0.2.
     pub viscous_number: f64,
     /// Largest burnt fraction of a cell's solid per step. Default 0.05.
     pub max_burn_fraction: f64,
@@ -122,6 +152,15 @@ pub struct Params {
     /// Largest growth factor of the recommended Δt from one step to the next.
     /// Default 1.2.
     pub max_dt_growth: f64,
+    /// A step taken by [`crate::Model::step_within_limits`] (the driver's) is rejected
+    /// and retried when its burnt fraction, temperature change or pressure change exceeds
+    /// this many times its limit; 1 would reject every step over its target, larger
+    /// values accept steps that overshoot. Default 2.
+    pub step_overshoot: f64,
+    /// A factor on every limit of the recommended Δt (the CFL numbers, the viscous
+    /// number and the burn, temperature and pressure changes per step): 0.25 takes steps
+    /// about four times shorter, to measure the time-discretisation error. Default 1.
+    pub time_step_factor: f64,
     /// Cheap wall-clock timers per stage, reported in [`StepInfo::stage_seconds`].
     /// Default false.
     pub stage_timers: bool,
@@ -144,6 +183,9 @@ impl Default for Params {
             exchange_slip: ExchangeSlip::Faces,
             solid_fixed: false,
             heat_exchange: true,
+            solid_stress: SolidStress::Explicit,
+            solid_tolerance: 1e-10,
+            solid_max_iterations: 2000,
             cfl_elastic: 0.4,
             cfl_advective: 0.5,
             viscous_number: 0.2,
@@ -152,6 +194,8 @@ impl Default for Params {
             max_pressure_change: 0.2,
             pressure_change_floor: 1e-3,
             max_dt_growth: 1.2,
+            time_step_factor: 1.0,
+            step_overshoot: 2.0,
             stage_timers: false,
         }
     }
@@ -162,7 +206,31 @@ impl Params {
     /// would be valid.
     pub fn validate(&self) -> Result<(), SetupError> {
         let pos = |v: f64| v.is_finite() && v > 0.0;
-        let checks: [(&'static str, f64, bool, &'static str); 12] = [
+        let checks: [(&'static str, f64, bool, &'static str); 16] = [
+            (
+                "step_overshoot",
+                self.step_overshoot,
+                self.step_overshoot >= 1.0 && self.step_overshoot.is_finite(),
+                ">= 1",
+            ),
+            (
+                "solid_tolerance",
+                self.solid_tolerance,
+                pos(self.solid_tolerance),
+                "> 0",
+            ),
+            (
+                "solid_max_iterations",
+                self.solid_max_iterations as f64,
+                self.solid_max_iterations >= 1,
+                ">= 1",
+            ),
+            (
+                "time_step_factor",
+                self.time_step_factor,
+                pos(self.time_step_factor) && self.time_step_factor <= 1e3,
+                "> 0 and <= 1000",
+            ),
             (
                 "cg_tolerance",
                 self.cg_tolerance,
@@ -324,6 +392,9 @@ pub struct StepInfo {
     pub outer_residual: f64,
     /// CG iterations summed over the outer iterations (0 with the direct solver).
     pub linear_iterations: usize,
+    /// CG iterations of the implicit solid momentum (0 with [`SolidStress::Explicit`]).
+    #[serde(default)]
+    pub solid_iterations: usize,
     /// Whether the direct solver was used.
     pub direct_solver: bool,
     /// Largest burnt fraction of a cell's solid in the step.
@@ -385,6 +456,31 @@ pub enum StepError {
         iterations: usize,
         /// Largest relative residual.
         value: f64,
+    },
+    /// The step overshot its accuracy limits ([`crate::Model::step_within_limits`]):
+    /// retry with `suggested`.
+    #[error("step of {dt:e} s at t = {time:e} s too long for the {limit:?} limit: retry with {suggested:e} s")]
+    TooLong {
+        /// Model time at the start of the step, s.
+        time: f64,
+        /// The step tried, s.
+        dt: f64,
+        /// The Δt the limits give, s.
+        suggested: f64,
+        /// Which limit.
+        limit: DtLimit,
+        /// The cell that set it.
+        cell: Option<usize>,
+    },
+    /// The implicit solid momentum did not converge.
+    #[error("solid momentum solve failed at t = {time:e} s: residual {residual:e} of the right-hand side after {iterations} CG iterations")]
+    SolidMomentum {
+        /// Model time at the start of the step, s.
+        time: f64,
+        /// Iterations done.
+        iterations: usize,
+        /// Relative residual reached.
+        residual: f64,
     },
     /// The linear solver failed.
     #[error("pressure linear solve failed at t = {time:e} s: {source}")]

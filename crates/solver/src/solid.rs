@@ -17,11 +17,41 @@
 use ignis_grid::{Boundaries, Grid, Side};
 use ignis_laws::Material;
 use ignis_pic::{
-    node_share, BurnRate, CellFields, CellSums, NodeFields, NodeUpdate, Particles, SolidParams,
-    Transfer, TransferParams,
+    node_share, BurnRate, CellFields, CellSums, NodalStiffness, NodeFields, NodeUpdate, Particles,
+    SolidParams, StressLinearisation, Transfer, TransferParams,
 };
 
-use crate::params::SetupError;
+use crate::params::{SetupError, SolidStress};
+use crate::solid_momentum::{SolidMomentum, SolveInfo};
+
+/// The solid's nodal velocity conditions, the one implementation of them: on every side
+/// that holds the solid (walls, confining pressure sides; A14) the normal component of
+/// the nodal velocity is zero, and a moving wall that drives the solid prescribes the
+/// tangential one. Calls `set(node, axis, value)` for each prescribed component.
+pub(crate) fn solid_node_conditions(
+    grid: &Grid,
+    boundaries: &Boundaries,
+    time: f64,
+    mut set: impl FnMut(usize, usize, f64),
+) {
+    for side in Side::ALL {
+        if !boundaries.solid_held(side) {
+            continue;
+        }
+        let tangential = boundaries
+            .side(side)
+            .tangential_velocity_at(time)
+            .filter(|(_, phase)| phase.includes_solid())
+            .map(|(u, _)| u);
+        let normal = side.normal_axis();
+        for n in grid.boundary_nodes(side) {
+            set(n, normal, 0.0);
+            if let Some(u) = tangential {
+                set(n, 1 - normal, u);
+            }
+        }
+    }
+}
 
 /// What left the solid in a step, per cell.
 #[derive(Debug)]
@@ -75,6 +105,13 @@ pub(crate) struct SolidPhase {
     sink_enthalpy: Vec<f64>,
     sink_px: Vec<f64>,
     sink_py: Vec<f64>,
+    /// How the stress enters the momentum update.
+    stress: SolidStress,
+    /// The solid's constants for the implicit stiffness (its Δt set per step).
+    lin: StressLinearisation,
+    stiffness: NodalStiffness,
+    momentum: SolidMomentum,
+    mass_dt: Vec<f64>,
 }
 
 impl SolidPhase {
@@ -83,6 +120,7 @@ impl SolidPhase {
         boundaries: &Boundaries,
         material: &Material,
         particles: Particles,
+        stress: SolidStress,
     ) -> Result<Self, SetupError> {
         if let Some(k) =
             (0..particles.len()).find(|&k| !grid.contains([particles.x()[k], particles.y()[k]]))
@@ -93,13 +131,26 @@ impl SolidPhase {
                 particles.y()[k]
             )));
         }
-        let pic = Transfer::new(
-            grid,
-            boundaries,
-            SolidParams::from_material(material),
-            TransferParams::default(),
-        )
-        .map_err(|e| SetupError::InvalidParticles(e.to_string()))?;
+        let solid = SolidParams::from_material(material);
+        let lin = StressLinearisation {
+            dt: 0.0,
+            shear_modulus: solid.shear_modulus,
+            yield_stress: solid.yield_stress,
+            bulk_viscosity: solid.bulk_viscosity,
+            shear_viscosity: solid.shear_viscosity,
+        };
+        // Implicit: the P2G force is that of the elastic stress τⁿ alone; the viscous
+        // stress is in the stiffness, at the new velocity.
+        let p2g_solid = match stress {
+            SolidStress::Implicit => SolidParams {
+                bulk_viscosity: 0.0,
+                shear_viscosity: 0.0,
+                ..solid
+            },
+            SolidStress::Explicit => solid,
+        };
+        let pic = Transfer::new(grid, boundaries, p2g_solid, TransferParams::default())
+            .map_err(|e| SetupError::InvalidParticles(e.to_string()))?;
         let nn = grid.n_nodes();
         let n = grid.n_cells();
         let mut s = Self {
@@ -126,6 +177,11 @@ impl SolidPhase {
             sink_enthalpy: vec![0.0; n],
             sink_px: vec![0.0; n],
             sink_py: vec![0.0; n],
+            stress,
+            lin,
+            stiffness: NodalStiffness::new(grid.nx(), grid.ny()),
+            momentum: SolidMomentum::new(nn),
+            mass_dt: vec![0.0; nn],
         };
         s.particles_to_grid(grid);
         Ok(s)
@@ -189,27 +245,79 @@ impl SolidPhase {
         }
     }
 
-    /// Explicit nodal predictor with the stress force (24): `u* = u + Δt f/m`; writes
-    /// the cell velocities of u* into `usx`, `usy`.
+    /// Nodal predictor u* with the stress force (24), and the cell velocities of u* in
+    /// `usx`, `usy`. Implicit ([`SolidStress::Implicit`]): `(M/Δt + K) u* = M uⁿ/Δt + fτ`
+    /// with the walls' conditions ([`solid_node_conditions`] at `time`) as Dirichlet
+    /// values (crate::solid_momentum); explicit: `u* = u + Δt f/m`. Returns the CG
+    /// iterations, or the solve's outcome if it did not converge.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn predict(
         &mut self,
         grid: &Grid,
+        boundaries: &Boundaries,
         dt: f64,
+        time: f64,
         usx: &mut [f64],
         usy: &mut [f64],
         fixed: bool,
-    ) {
+        tolerance: f64,
+        max_iterations: usize,
+    ) -> Result<usize, SolveInfo> {
         if self.is_empty() {
-            return;
+            return Ok(0);
         }
-        for n in 0..grid.n_nodes() {
-            let m = self.nodes.mass[n];
-            if m > 0.0 && !fixed {
-                self.nvx[n] = self.nodes.velocity_x[n] + dt * self.nodes.force_x[n] / m;
-                self.nvy[n] = self.nodes.velocity_y[n] + dt * self.nodes.force_y[n] / m;
-            } else {
-                self.nvx[n] = 0.0;
-                self.nvy[n] = 0.0;
+        let mut iterations = 0;
+        match self.stress {
+            SolidStress::Explicit => {
+                for n in 0..grid.n_nodes() {
+                    let m = self.nodes.mass[n];
+                    if m > 0.0 && !fixed {
+                        self.nvx[n] = self.nodes.velocity_x[n] + dt * self.nodes.force_x[n] / m;
+                        self.nvy[n] = self.nodes.velocity_y[n] + dt * self.nodes.force_y[n] / m;
+                    } else {
+                        self.nvx[n] = 0.0;
+                        self.nvy[n] = 0.0;
+                    }
+                }
+            }
+            SolidStress::Implicit => {
+                let sm = &mut self.momentum;
+                for n in 0..grid.n_nodes() {
+                    let m = self.nodes.mass[n];
+                    let md = m / dt;
+                    self.mass_dt[n] = md;
+                    if m > 0.0 && !fixed {
+                        let (ux, uy) = (self.nodes.velocity_x[n], self.nodes.velocity_y[n]);
+                        sm.free[n] = [true, true];
+                        sm.x[n] = [ux, uy];
+                        sm.rhs[n] = [
+                            md * ux + self.nodes.force_x[n],
+                            md * uy + self.nodes.force_y[n],
+                        ];
+                    } else {
+                        sm.free[n] = [false, false];
+                        sm.x[n] = [0.0, 0.0];
+                        sm.rhs[n] = [0.0, 0.0];
+                    }
+                }
+                if !fixed {
+                    solid_node_conditions(grid, boundaries, time, |n, axis, u| {
+                        sm.free[n][axis] = false;
+                        sm.x[n][axis] = u;
+                    });
+                    self.lin.dt = dt;
+                    self.pic
+                        .assemble_stiffness(&self.particles, &self.lin, &mut self.stiffness);
+                    let info = sm.solve(&self.stiffness, &self.mass_dt, tolerance, max_iterations);
+                    if !info.converged {
+                        return Err(info);
+                    }
+                    iterations = info.iterations;
+                }
+                for n in 0..grid.n_nodes() {
+                    self.nvx[n] = sm.x[n][0];
+                    self.nvy[n] = sm.x[n][1];
+                }
             }
         }
         let (nx, ny) = (grid.nx(), grid.ny());
@@ -234,6 +342,7 @@ impl SolidPhase {
                 usy[c] = vy;
             }
         }
+        Ok(iterations)
     }
 
     /// Applies the cell solution to the particles: nodal velocity and temperature
@@ -307,29 +416,14 @@ impl SolidPhase {
         }
         // Walls and confining pressure sides (A14): zero normal velocity of the solid;
         // a moving wall prescribes the tangential velocity of the phases it drives.
-        for side in Side::ALL {
-            let bc = boundaries.side(side);
-            if !boundaries.solid_held(side) {
-                continue;
+        let (fvx, fvy) = (&mut self.fvx, &mut self.fvy);
+        solid_node_conditions(grid, boundaries, time, |n, axis, u| {
+            if axis == 0 {
+                fvx[n] = u;
+            } else {
+                fvy[n] = u;
             }
-            let tangential = bc
-                .tangential_velocity_at(time)
-                .filter(|(_, phase)| phase.includes_solid())
-                .map(|(u, _)| u);
-            for n in grid.boundary_nodes(side) {
-                if side.normal_axis() == 0 {
-                    self.fvx[n] = 0.0;
-                    if let Some(u) = tangential {
-                        self.fvy[n] = u;
-                    }
-                } else {
-                    self.fvy[n] = 0.0;
-                    if let Some(u) = tangential {
-                        self.fvx[n] = u;
-                    }
-                }
-            }
-        }
+        });
         // Burn at the per-cell rate that removes the fraction the exchange burnt.
         let mut any_burn = false;
         for c in 0..grid.n_cells() {

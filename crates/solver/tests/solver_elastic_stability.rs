@@ -25,13 +25,17 @@
 //! Measured with this set-up: stable at C = 0.6 and 0.7, unstable from C = 0.8 on — the
 //! bound 1/√2 of explicit bilinear elements with a lumped mass; the default
 //! `cfl_elastic` = 0.4 keeps a margin of 1.77.
+//!
+//! With `SolidStress::Implicit` the same box stays bounded at 2 and 10 h/c_G, and the
+//! second part of this file checks the implicit stress against two exact modes.
 
 mod common;
 
 use common::*;
 use ignis_grid::{Boundaries, BoundaryCondition, Grid};
 use ignis_laws::Material;
-use ignis_solver::{GasState, Model, Params, ReactionModel};
+use ignis_solver::{GasState, Model, Params, ReactionModel, SolidStress};
+use std::f64::consts::PI;
 
 const N: usize = 10;
 const L: f64 = 0.01;
@@ -62,12 +66,17 @@ fn particle_kinetic_energy(model: &Model) -> f64 {
 /// Runs the box at Δt = `c`·h/c_G; returns the largest ratio KE/KE₀ seen and whether every
 /// step was accepted.
 fn run(c: f64) -> (f64, bool) {
+    run_with(c, SolidStress::Explicit)
+}
+
+fn run_with(c: f64, stress: SolidStress) -> (f64, bool) {
     let m = elastic_solid();
     let grid = Grid::new(N, N, L, L, [0.0, 0.0]).unwrap();
     let params = Params {
         reaction: ReactionModel::Inert,
         heat_exchange: false,
         gas_viscosity: false,
+        solid_stress: stress,
         ..Params::default()
     };
     let mut particles = seed_particles(&grid, &m, THETA_S, P, T0, [0.0; 2], 2);
@@ -139,5 +148,218 @@ fn twice_the_deviatoric_cfl_is_unstable() {
     assert!(
         !accepted || worst > 100.0,
         "no instability at 2 h/c_G (KE/KE0 ≤ {worst}): the deviatoric waves would not limit Δt"
+    );
+}
+
+#[test]
+fn the_implicit_stress_is_stable_at_ten_times_the_deviatoric_cfl() {
+    // SolidStress::Implicit: backward Euler in the stress, no elastic limit; every mode of
+    // the random start decays.
+    for c in [2.0, 10.0] {
+        let (worst, accepted) = run_with(c, SolidStress::Implicit);
+        eprintln!("implicit, Δt = {c} h/c_G: max KE/KE0 = {worst:.4}");
+        assert!(accepted, "a step was rejected at {c} h/c_G");
+        assert!(
+            worst <= 1.0 + 1e-9,
+            "kinetic energy grew to {worst} KE0 at {c} h/c_G"
+        );
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// The solid's stress implicit (`SolidStress::Implicit`, docs/numerics.md "The solid's
+// stress, implicit") against exact solutions, at time steps the explicit stress cannot
+// take.
+//
+// Set-up: a closed L × L box (walls: normal velocity zero, free slip) of solid, θs = 0.95,
+// 2 × 2 particles per cell, the gas decoupled (`drag_scale = 0`, no heat exchange, no
+// reaction). The particles start with the divergence-free vortex mode
+// `u = u0 φ`, `φ = (sin(πx/L) cos(πy/L), −cos(πx/L) sin(πy/L))`: zero normal velocity and
+// zero shear traction on every wall, no volume change (the pressure is not involved). For
+// the stress `σ = 2G dev ε + μ2 tr ε̇ I + 2μ dev ε̇` (2-D deviator) the force on a
+// divergence-free field is `G ∇²u + μ ∇²u̇`-like, and `∇²φ = −k²φ`, `k² = 2π²/L²`, so
+// - viscous (G → 0): `u = u0 e^{−ν k² t}`, `ν = μ/ρs`;
+// - elastic (μ = μ2 = 0, no yield): `u = u0 cos(c_G k t)`, `c_G = √(G/ρs)`.
+//
+// The amplitude is measured as the mass-weighted projection of the particle velocities on
+// φ. Measured (this file's set-up, 16 × 16 cells):
+// - viscous at 20× the explicit viscous limit `0.2 h² ρs/(μ2 + 2μ)` (2 decay times in
+//   19 steps): decay rate 7.2 % below `ν k²` (backward Euler in time: each step
+//   multiplies by `1/(1 + λΔt)`); at 1× the limit (389 steps) 2.7 % below, the space error
+//   of the 16-cell mode;
+// - elastic at 5× the explicit elastic CFL `0.4 h/c_G` (11.3 steps per period): stable;
+//   period 11.0 % longer than `2π/(c_G k)`, amplitude after one period given below
+//   (backward Euler's damping); the explicit stress at the same Δt blows up.
+
+const MODE_N: usize = 16;
+const MODE_L: f64 = 0.01;
+const U0: f64 = 1e-3;
+
+fn mode(x: f64, y: f64) -> [f64; 2] {
+    let (a, b) = (PI * x / MODE_L, PI * y / MODE_L);
+    [a.sin() * b.cos(), -a.cos() * b.sin()]
+}
+
+fn mode_params(stress: SolidStress) -> Params {
+    Params {
+        reaction: ReactionModel::Inert,
+        heat_exchange: false,
+        gas_viscosity: false,
+        solid_stress: stress,
+        ..Params::default()
+    }
+}
+
+fn box_model(m: Material, stress: SolidStress) -> Model {
+    let grid = Grid::new(MODE_N, MODE_N, MODE_L, MODE_L, [0.0, 0.0]).unwrap();
+    let mut particles = seed_particles(&grid, &m, THETA_S, P, T0, [0.0; 2], 2);
+    for k in 0..particles.len() {
+        let u = mode(particles.x()[k], particles.y()[k]);
+        particles.vx_mut()[k] = U0 * u[0];
+        particles.vy_mut()[k] = U0 * u[1];
+    }
+    let gas = GasState::uniform(&grid, &m, 1.0 - THETA_S, P, T0, [0.0; 2]);
+    Model::new(
+        grid,
+        Boundaries::all(BoundaryCondition::Wall),
+        m,
+        mode_params(stress),
+        gas,
+        particles,
+    )
+    .unwrap()
+}
+
+/// Mass-weighted projection of the particle velocities on the mode, m/s.
+fn amplitude(model: &Model) -> f64 {
+    let p = model.particles();
+    let (mut num, mut den) = (0.0, 0.0);
+    for k in 0..p.len() {
+        let f = mode(p.x()[k], p.y()[k]);
+        let m = p.mass()[k];
+        num += m * (p.vx()[k] * f[0] + p.vy()[k] * f[1]);
+        den += m * (f[0] * f[0] + f[1] * f[1]);
+    }
+    num / den
+}
+
+fn viscous_solid() -> Material {
+    Material {
+        youngs_modulus: 1e-6,
+        yield_stress: 1e30,
+        drag_scale: 0.0,
+        ..material()
+    }
+}
+
+fn elastic_decoupled_solid() -> Material {
+    Material {
+        drag_scale: 0.0,
+        ..elastic_solid()
+    }
+}
+
+/// Decay rate (1/s) measured over `decays` e-folding times at Δt = `factor` × the explicit
+/// viscous limit, and the exact ν k².
+fn viscous_decay(factor: f64, decays: f64) -> (f64, f64, usize) {
+    let m = viscous_solid();
+    let mut model = box_model(m, SolidStress::Implicit);
+    let rho = m.solid_density(P, T0);
+    let h = MODE_L / MODE_N as f64;
+    let limit = 0.2 * h * h * rho / (m.bulk_viscosity + 2.0 * m.shear_viscosity);
+    let rate = m.shear_viscosity / rho * 2.0 * PI * PI / (MODE_L * MODE_L);
+    let t_end = decays / rate;
+    let steps = (t_end / (factor * limit)).round() as usize;
+    let dt = t_end / steps as f64;
+    let a0 = amplitude(&model);
+    for _ in 0..steps {
+        model.step(dt).unwrap();
+    }
+    let measured = -(amplitude(&model) / a0).ln() / model.time();
+    (measured, rate, steps)
+}
+
+#[test]
+fn viscous_mode_decays_at_the_exact_rate_at_twenty_times_the_explicit_limit() {
+    let (fine, exact, n_fine) = viscous_decay(1.0, 2.0);
+    let (coarse, _, n_coarse) = viscous_decay(20.0, 2.0);
+    let (e_fine, e_coarse) = ((fine / exact - 1.0).abs(), (coarse / exact - 1.0).abs());
+    eprintln!(
+        "viscous mode: exact ν k² = {exact:.6e} 1/s; at 1× the explicit limit ({n_fine} steps) \
+         {fine:.6e} (error {e_fine:.3e}), at 20× ({n_coarse} steps) {coarse:.6e} (error {e_coarse:.3e})"
+    );
+    // About twice the measured errors (docs/numerics.md, the verification table).
+    assert!(e_fine < 0.05, "1× the limit: rate error {e_fine}");
+    assert!(e_coarse < 0.14, "20× the limit: rate error {e_coarse}");
+    // Backward Euler underestimates the decay; the coarse step errs more.
+    assert!(coarse < fine);
+}
+
+/// The mode's amplitude sampled at every step of Δt = `cfl` h/c_G over `periods` periods.
+fn elastic_history(stress: SolidStress, cfl: f64, periods: f64) -> (Vec<f64>, f64, f64) {
+    let m = elastic_decoupled_solid();
+    let mut model = box_model(m, stress);
+    let c = m.solid_deviatoric_wave_speed(m.solid_density(P, T0));
+    let omega = c * 2.0f64.sqrt() * PI / MODE_L;
+    let dt = cfl * (MODE_L / MODE_N as f64) / c;
+    let steps = (periods * 2.0 * PI / omega / dt).ceil() as usize;
+    let mut a = vec![amplitude(&model)];
+    for _ in 0..steps {
+        match model.step(dt) {
+            Ok(_) => a.push(amplitude(&model)),
+            Err(_) => {
+                a.push(f64::INFINITY);
+                break;
+            }
+        }
+    }
+    (a, dt, omega)
+}
+
+#[test]
+fn elastic_mode_is_stable_at_five_times_the_explicit_cfl() {
+    // 5 × the explicit elastic CFL number 0.4.
+    let (a, dt, omega) = elastic_history(SolidStress::Implicit, 2.0, 3.0);
+    assert!(
+        a.iter().all(|v| v.is_finite() && v.abs() <= 1.0001 * a[0]),
+        "amplitude left [−a0, a0]: {a:?}"
+    );
+    // Zero crossings, linearly interpolated, give the period.
+    let mut crossings = Vec::new();
+    for k in 1..a.len() {
+        if a[k - 1] > 0.0 && a[k] <= 0.0 || a[k - 1] < 0.0 && a[k] >= 0.0 {
+            let s = a[k - 1] / (a[k - 1] - a[k]);
+            crossings.push((k - 1) as f64 * dt + s * dt);
+        }
+    }
+    assert!(crossings.len() >= 3, "{} zero crossings", crossings.len());
+    let half: f64 = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    let period = 2.0 * half;
+    let exact = 2.0 * PI / omega;
+    let dispersion = period / exact - 1.0;
+    // Damping: the amplitude after one (exact) period.
+    let one = a[((exact / dt).round() as usize).min(a.len() - 1)];
+    eprintln!(
+        "elastic mode at 5× the explicit CFL (Δt = {dt:.3e} s, {:.1} steps per period): \
+         period {period:.4e} s vs exact {exact:.4e} s (dispersion {:.2} %), a/a0 after one \
+         period {:.3}",
+        exact / dt,
+        100.0 * dispersion,
+        one / a[0]
+    );
+    // Backward Euler lengthens the period: about twice the measured 10.9 %.
+    assert!(
+        dispersion > 0.0 && dispersion < 0.22,
+        "dispersion {dispersion}"
+    );
+}
+
+#[test]
+fn explicit_stress_blows_up_where_the_implicit_is_stable() {
+    let (a, _, _) = elastic_history(SolidStress::Explicit, 2.0, 3.0);
+    let worst = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(
+        !worst.is_finite() || worst > 10.0 * a[0],
+        "explicit at 5× its CFL stayed bounded (|a| ≤ {worst}): the comparison shows nothing"
     );
 }

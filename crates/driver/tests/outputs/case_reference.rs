@@ -19,6 +19,7 @@ const ENUMS: &[&str] = &[
     "Advection",
     "ReactionModel",
     "ExchangeSlip",
+    "SolidStress",
     "RegimeTemperature",
     "PhiNormalization",
     "VerdictBasis",
@@ -49,6 +50,9 @@ fn trace_enums(tracer: &mut Tracer) {
         .unwrap();
     tracer
         .trace_simple_type::<ignis_solver::ExchangeSlip>()
+        .unwrap();
+    tracer
+        .trace_simple_type::<ignis_solver::SolidStress>()
         .unwrap();
     tracer
         .trace_simple_type::<ignis_laws::RegimeTemperature>()

@@ -1,0 +1,373 @@
+//! The solid's stress, linearised over one step, as a nodal stiffness: what makes the
+//! deviatoric elastic stress (22) and the viscous stress of (6) implicit in the grid
+//! momentum update (docs/numerics.md, "The solid's stress, implicit").
+//!
+//! Over a step of length Δt the stress a particle will carry at the end of the step,
+//! as a function of the end-of-step nodal velocity `v`, is
+//! `σ'(v) = τⁿ + Δt C_p : ε̇_p(v) + σ_v(ε̇_p(v))` with `ε̇_p(v) = sym Σ_n v_n ⊗ ∇S_pn` (21),
+//! `σ_v` the viscous stress of (6) and `C_p` the tangent of (22)–(23): `2G dev` for a
+//! particle inside the yield circle, and `2G (dev − n̂ ⊗ n̂)` (the deviator with its
+//! component along the stress direction `n̂ = τⁿ/|τⁿ|` removed) for a particle on it. The
+//! nodal force (24) is then `f_n(v) = fτ_n − Σ_c K_nc v_c` with `fτ` the force of `τⁿ`
+//! ([`crate::Transfer::particles_to_grid`]) and
+//!
+//! `K_rc = Σ_p V_p [A_p ∇S_r ∇S_cᵀ + B_p (∇S_r·∇S_c) I + B_p ∇S_c ∇S_rᵀ
+//!          − P_p (n̂ ∇S_r)(n̂ ∇S_c)ᵀ]`,
+//!
+//! `σ = A tr(ε̇) I + 2B ε̇` the isotropic part with `B = μ + GΔt`, `A = μ2 − μ − GΔt`,
+//! and `P = 2GΔt` on the yield circle (0 inside). `K` is symmetric positive semi-definite
+//! (each particle adds `Bᵀ D B` with `D` its positive semi-definite stress tangent).
+//!
+//! With bilinear shape functions a particle couples the four nodes of its cell, so `K`
+//! is a 9-point stencil of 2 × 2 blocks, stored per node ([`NodalStiffness`]).
+
+use rayon::prelude::*;
+
+use crate::scatter::{chunk_range, BLOCK, CHUNK};
+use crate::shape::{stencil, stencil_base, ShapeFunction};
+use crate::transfer::Transfer;
+use crate::Particles;
+
+/// Number of 2 × 2 blocks per node: the node itself and its eight neighbours.
+pub const STENCIL_BLOCKS: usize = 9;
+/// Values per node: 9 blocks of `[xx, xy, yx, yy]` (row component, column component).
+pub const STENCIL_VALUES: usize = 4 * STENCIL_BLOCKS;
+
+/// Block index of the neighbour at node offset `(di, dj)`, each in `−1..=1`.
+#[inline(always)]
+pub fn block_index(di: isize, dj: isize) -> usize {
+    ((di + 1) + 3 * (dj + 1)) as usize
+}
+
+/// What the stiffness linearises: the step length and the solid's constants.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StressLinearisation {
+    /// Step length Δt, s.
+    pub dt: f64,
+    /// Shear modulus G of (22), Pa.
+    pub shear_modulus: f64,
+    /// Yield stress Y of (23), Pa: a particle with `|τⁿ| ≥ Y (1 − 1e-9)` takes the
+    /// plastic tangent.
+    pub yield_stress: f64,
+    /// Bulk viscosity μ2 of (6), Pa s.
+    pub bulk_viscosity: f64,
+    /// Shear viscosity μ of (6), Pa s.
+    pub shear_viscosity: f64,
+}
+
+/// The nodal stiffness `K` of the linearised solid stress: a 9-point stencil of 2 × 2
+/// blocks per node (see the module text). Units N/m per (m/s), per unit depth.
+#[derive(Debug, Clone)]
+pub struct NodalStiffness {
+    nx: usize,
+    ny: usize,
+    /// Per node, [`STENCIL_VALUES`] values: block `k` = [`block_index`] at `4k..4k + 4`.
+    pub blocks: Vec<[f64; STENCIL_VALUES]>,
+}
+
+impl NodalStiffness {
+    /// A zero stiffness for an `nx × ny`-cell grid.
+    pub fn new(nx: usize, ny: usize) -> Self {
+        Self {
+            nx,
+            ny,
+            blocks: vec![[0.0; STENCIL_VALUES]; (nx + 1) * (ny + 1)],
+        }
+    }
+
+    /// Number of nodes.
+    pub fn n_nodes(&self) -> usize {
+        self.blocks.len()
+    }
+
+    /// `out_n = Σ_c K_nc x_c` over every node (`x`, `out` of [`Self::n_nodes`] entries).
+    ///
+    /// # Panics
+    /// If `x` or `out` has the wrong length.
+    pub fn apply(&self, x: &[[f64; 2]], out: &mut [[f64; 2]]) {
+        let nn = self.blocks.len();
+        assert!(
+            x.len() == nn && out.len() == nn,
+            "node vectors of another grid"
+        );
+        let row = self.nx + 1;
+        let ny = self.ny;
+        let blocks = &self.blocks;
+        out.par_chunks_mut(BLOCK)
+            .enumerate()
+            .for_each(|(b, chunk)| {
+                for (k, o) in chunk.iter_mut().enumerate() {
+                    let n = b * BLOCK + k;
+                    let (i, j) = (n % row, n / row);
+                    let kb = &blocks[n];
+                    let mut acc = [0.0; 2];
+                    for dj in -1isize..=1 {
+                        let jj = j as isize + dj;
+                        if jj < 0 || jj > ny as isize {
+                            continue;
+                        }
+                        for di in -1isize..=1 {
+                            let ii = i as isize + di;
+                            if ii < 0 || ii >= row as isize {
+                                continue;
+                            }
+                            let m = ii as usize + row * jj as usize;
+                            let v = x[m];
+                            let e = &kb[4 * block_index(di, dj)..][..4];
+                            acc[0] += e[0] * v[0] + e[1] * v[1];
+                            acc[1] += e[2] * v[0] + e[3] * v[1];
+                        }
+                    }
+                    *o = acc;
+                }
+            });
+    }
+
+    /// The diagonal 2 × 2 block of node `n`, `[xx, xy, yx, yy]`.
+    pub fn diagonal(&self, n: usize) -> [f64; 4] {
+        let k = 4 * block_index(0, 0);
+        let b = &self.blocks[n];
+        [b[k], b[k + 1], b[k + 2], b[k + 3]]
+    }
+}
+
+impl<S: ShapeFunction<2>> Transfer<S, 2> {
+    /// Assembles the nodal stiffness `K` of the stress the particles will carry at the end
+    /// of a step of length `lin.dt` (module text) into `out` (overwritten). The particles'
+    /// positions, volumes and stresses `τⁿ` are those of the last
+    /// [`Transfer::particles_to_grid`]. Deterministic for any thread count (the chunked
+    /// scatter of the P2G).
+    ///
+    /// # Panics
+    /// If `out` was made for another grid.
+    pub fn assemble_stiffness(
+        &mut self,
+        particles: &Particles,
+        lin: &StressLinearisation,
+        out: &mut NodalStiffness,
+    ) {
+        let g = self.geometry();
+        let nn = (g.nx + 1) * (g.ny + 1);
+        assert_eq!(out.blocks.len(), nn, "NodalStiffness of another grid");
+        let n = particles.len();
+        let n_chunks = n.div_ceil(CHUNK);
+        let shape = *self.shape();
+        let row = g.row;
+        let extent = row + 2;
+        let pc = particles.columns();
+        let (x, y) = (pc.x, pc.y);
+        let scatter = self.stiffness_scatter();
+        scatter.prepare(n_chunks, nn, |c| {
+            let mut lo = usize::MAX;
+            let mut hi = 0;
+            for p in chunk_range(c, n) {
+                let b = stencil_base(&shape, &g, x[p], y[p]);
+                lo = lo.min(b);
+                hi = hi.max(b);
+            }
+            (lo, hi + extent, 0)
+        });
+        let gdt = lin.shear_modulus * lin.dt;
+        let b_iso = lin.shear_viscosity + gdt;
+        let a_iso = lin.bulk_viscosity - lin.shear_viscosity - gdt;
+        let y2 = (lin.yield_stress * (1.0 - 1e-9)).powi(2);
+        let (vol, txx, txy, tyy) = (pc.volume, pc.tau_xx, pc.tau_xy, pc.tau_yy);
+        scatter.run(n_chunks, |c, lo, win| {
+            for p in chunk_range(c, n) {
+                let st = stencil(&shape, &g, x[p], y[p]);
+                let v = vol[p];
+                let (a_v, b_v) = (v * a_iso, v * b_iso);
+                let t = [txx[p], txy[p], tyy[p]];
+                let t2 = t[0] * t[0] + t[2] * t[2] + 2.0 * t[1] * t[1];
+                // Plastic tangent: the unit deviatoric direction, scaled so that the
+                // rank-one term is P V (n̂ g_r)(n̂ g_c)ᵀ with P = 2GΔt.
+                let plastic = t2 > 0.0 && t2 >= y2 && lin.yield_stress.is_finite();
+                let (nh, pv) = if plastic {
+                    let s = 1.0 / t2.sqrt();
+                    ([t[0] * s, t[1] * s, t[2] * s], 2.0 * gdt * v)
+                } else {
+                    ([0.0; 3], 0.0)
+                };
+                let grad = |a: usize| st.gradient(a & 1, a >> 1);
+                let gs = [grad(0), grad(1), grad(2), grad(3)];
+                let ng = gs.map(|g| [nh[0] * g[0] + nh[1] * g[1], nh[1] * g[0] + nh[2] * g[1]]);
+                let base = st.base[0] + row * st.base[1] - lo;
+                for r in 0..4 {
+                    let (gr, nr) = (gs[r], ng[r]);
+                    let slot = &mut win[base + (r & 1) + row * (r >> 1)];
+                    for cc in 0..4 {
+                        let (gc, nc) = (gs[cc], ng[cc]);
+                        let dot = gr[0] * gc[0] + gr[1] * gc[1];
+                        let di = (cc & 1) as isize - (r & 1) as isize;
+                        let dj = (cc >> 1) as isize - (r >> 1) as isize;
+                        let e = &mut slot[4 * block_index(di, dj)..][..4];
+                        // A g_r g_cᵀ + B (g_r·g_c) I + B g_c g_rᵀ − P (n̂g_r)(n̂g_c)ᵀ.
+                        e[0] +=
+                            a_v * gr[0] * gc[0] + b_v * (dot + gc[0] * gr[0]) - pv * nr[0] * nc[0];
+                        e[1] += a_v * gr[0] * gc[1] + b_v * gc[0] * gr[1] - pv * nr[0] * nc[1];
+                        e[2] += a_v * gr[1] * gc[0] + b_v * gc[1] * gr[0] - pv * nr[1] * nc[0];
+                        e[3] +=
+                            a_v * gr[1] * gc[1] + b_v * (dot + gc[1] * gr[1]) - pv * nr[1] * nc[1];
+                    }
+                }
+            }
+        });
+        let scatter = self.stiffness_scatter();
+        out.blocks
+            .par_chunks_mut(BLOCK)
+            .enumerate()
+            .for_each(|(b, blk)| scatter.gather_block(b * BLOCK, blk));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{stress, SolidParams, TransferParams};
+    use ignis_grid::{Boundaries, BoundaryCondition, Grid};
+
+    /// Particles at pseudo-random positions with pseudo-random stresses, some on the
+    /// yield circle.
+    fn setup() -> (Grid, Transfer, Particles, StressLinearisation) {
+        let grid = Grid::new(4, 3, 0.04, 0.03, [0.0, 0.0]).unwrap();
+        let b = Boundaries::all(BoundaryCondition::Wall);
+        let t =
+            Transfer::new(&grid, &b, SolidParams::default(), TransferParams::default()).unwrap();
+        let mut p = Particles::with_capacity(40);
+        let mut s: u64 = 12345;
+        let mut next = || {
+            s = s
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let lin = StressLinearisation {
+            dt: 1e-6,
+            shear_modulus: 3.5e9,
+            yield_stress: 40e6,
+            bulk_viscosity: 500.0,
+            shear_viscosity: 300.0,
+        };
+        for k in 0..40 {
+            p.push(
+                [0.04 * next(), 0.03 * next()],
+                [0.0, 0.0],
+                1.0,
+                2e-5 * (0.5 + next()),
+                300.0,
+            );
+            let tau = [next() - 0.5, next() - 0.5, 0.0];
+            let tau = [tau[0], tau[1], -tau[0]];
+            let scale = if k % 3 == 0 {
+                lin.yield_stress / stress::norm(tau)
+            } else {
+                1e6
+            };
+            p.tau_xx_mut()[k] = tau[0] * scale;
+            p.tau_xy_mut()[k] = tau[1] * scale;
+            p.tau_yy_mut()[k] = tau[2] * scale;
+        }
+        (grid, t, p, lin)
+    }
+
+    /// The force of the linearised stress of velocity `v`, assembled particle by particle
+    /// with the stress kernels: `−Σ_p V_p σ_p(v)·∇S`, σ from `stress::viscous` and the
+    /// (tangent) deviatoric increment.
+    fn direct_force(
+        grid: &Grid,
+        p: &Particles,
+        lin: &StressLinearisation,
+        v: &[[f64; 2]],
+    ) -> Vec<[f64; 2]> {
+        let row = grid.nx() + 1;
+        let mut f = vec![[0.0; 2]; v.len()];
+        for k in 0..p.len() {
+            let st = crate::Bilinear.stencil(grid, [p.x()[k], p.y()[k]]);
+            let mut l = [0.0; 4];
+            for a in 0..2 {
+                for b in 0..2 {
+                    let g = st.gradient(a, b);
+                    let u = v[st.node(a, b, row)];
+                    l[0] += u[0] * g[0];
+                    l[1] += u[0] * g[1];
+                    l[2] += u[1] * g[0];
+                    l[3] += u[1] * g[1];
+                }
+            }
+            let eps = [l[0], 0.5 * (l[1] + l[2]), l[3]];
+            let mut s = stress::viscous(eps, lin.bulk_viscosity, lin.shear_viscosity);
+            let dtau = stress::update_deviatoric([0.0; 3], eps, lin.shear_modulus, 1e300, lin.dt);
+            let t = [p.tau_xx()[k], p.tau_xy()[k], p.tau_yy()[k]];
+            let tn = stress::norm(t);
+            let mut d = dtau;
+            if tn >= lin.yield_stress * (1.0 - 1e-9) {
+                let nh = [t[0] / tn, t[1] / tn, t[2] / tn];
+                let proj = nh[0] * dtau[0] + 2.0 * nh[1] * dtau[1] + nh[2] * dtau[2];
+                d = [
+                    d[0] - proj * nh[0],
+                    d[1] - proj * nh[1],
+                    d[2] - proj * nh[2],
+                ];
+            }
+            s = [s[0] + d[0], s[1] + d[1], s[2] + d[2]];
+            let vol = p.volume()[k];
+            for a in 0..2 {
+                for b in 0..2 {
+                    let g = st.gradient(a, b);
+                    let n = st.node(a, b, row);
+                    f[n][0] -= vol * (s[0] * g[0] + s[1] * g[1]);
+                    f[n][1] -= vol * (s[1] * g[0] + s[2] * g[1]);
+                }
+            }
+        }
+        f
+    }
+
+    #[test]
+    fn stiffness_is_the_linearised_stress_force_and_symmetric() {
+        let (grid, mut t, p, lin) = setup();
+        let mut k = NodalStiffness::new(grid.nx(), grid.ny());
+        t.assemble_stiffness(&p, &lin, &mut k);
+        let nn = k.n_nodes();
+        let v: Vec<[f64; 2]> = (0..nn)
+            .map(|n| [(n as f64 * 0.37).sin(), (n as f64 * 0.91).cos()])
+            .collect();
+        let mut kv = vec![[0.0; 2]; nn];
+        k.apply(&v, &mut kv);
+        let f = direct_force(&grid, &p, &lin, &v);
+        let scale = kv
+            .iter()
+            .map(|a| a[0].abs().max(a[1].abs()))
+            .fold(0.0, f64::max);
+        for n in 0..nn {
+            for c in 0..2 {
+                assert!(
+                    (kv[n][c] + f[n][c]).abs() <= 1e-12 * scale,
+                    "node {n}: K v = {:?}, −f = {:?}",
+                    kv[n],
+                    f[n]
+                );
+            }
+        }
+        // Symmetry and semi-definiteness: wᵀK v = vᵀK w, vᵀK v ≥ 0.
+        let w: Vec<[f64; 2]> = (0..nn)
+            .map(|n| [(n as f64 * 1.3).cos(), (n as f64 * 0.2).sin()])
+            .collect();
+        let mut kw = vec![[0.0; 2]; nn];
+        k.apply(&w, &mut kw);
+        let dot = |a: &[[f64; 2]], b: &[[f64; 2]]| -> f64 {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| x[0] * y[0] + x[1] * y[1])
+                .sum()
+        };
+        let (wkv, vkw) = (dot(&w, &kv), dot(&v, &kw));
+        assert!((wkv - vkw).abs() <= 1e-12 * wkv.abs().max(vkw.abs()));
+        assert!(dot(&v, &kv) >= 0.0 && dot(&w, &kw) >= 0.0);
+        // A rigid translation costs no stress.
+        let one = vec![[1.0, -2.0]; nn];
+        let mut k1 = vec![[0.0; 2]; nn];
+        k.apply(&one, &mut k1);
+        assert!(k1.iter().all(|a| a[0].abs() + a[1].abs() <= 1e-12 * scale));
+    }
+}
