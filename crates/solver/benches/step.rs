@@ -17,7 +17,7 @@ use ignis_grid::{Boundaries, BoundaryCondition, Grid};
 use ignis_laws::PBX9501;
 use ignis_pic::{CellSeed, Particles};
 use ignis_solver::pressure::PressureSystem;
-use ignis_solver::{GasState, LinearSolver, Model, Params, ReactionModel};
+use ignis_solver::{GasState, LinearSolver, Model, Params, ReactionModel, SolidStress};
 
 /// Steps timed per criterion iteration of `step/` (from the same checkpoint every time).
 const STEPS_PER_SAMPLE: usize = 20;
@@ -157,6 +157,46 @@ fn bench_step(c: &mut Criterion) {
     g.finish();
 }
 
+/// The implicit solid stress (`SolidStress::Implicit`) on the same box: at the explicit
+/// Δt (the cost of the nodal solve on the same work) and at 5× it.
+fn bench_step_implicit(c: &mut Criterion) {
+    let mut g = c.benchmark_group("step_implicit");
+    g.sample_size(10);
+    let params = Params {
+        solid_stress: SolidStress::Implicit,
+        ..Params::default()
+    };
+    for n in [21usize, 84] {
+        let (m, dt) = model(n, Params::default());
+        let checkpoint = m.checkpoint();
+        for factor in [1.0, 5.0] {
+            let restart = || {
+                let (grid, b) = setup(n);
+                Model::from_checkpoint(grid, b, PBX9501, params, checkpoint.clone()).unwrap()
+            };
+            g.bench_with_input(
+                BenchmarkId::from_parameter(format!(
+                    "{n}x{n}, {STEPS_PER_SAMPLE} steps of {factor} x the explicit dt"
+                )),
+                &n,
+                |b, _| {
+                    b.iter_batched(
+                        restart,
+                        |mut m| {
+                            for _ in 0..STEPS_PER_SAMPLE {
+                                m.step(factor * dt).unwrap();
+                            }
+                            m
+                        },
+                        BatchSize::PerIteration,
+                    )
+                },
+            );
+        }
+    }
+    g.finish();
+}
+
 fn bench_pressure(c: &mut Criterion) {
     let mut g = c.benchmark_group("pressure_solve");
     for n in [21usize, 84, 336] {
@@ -191,5 +231,5 @@ fn bench_pressure(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_step, bench_pressure);
+criterion_group!(benches, bench_step, bench_step_implicit, bench_pressure);
 criterion_main!(benches);
