@@ -1271,6 +1271,9 @@ fn run_loop(
                     ..
                 }) if suggested > 0.0 => {
                     let overshoot = tried / suggested;
+                    tracing::debug!(
+                        "step of {tried:e} s over its accuracy limits; the limits give {suggested:e} s"
+                    );
                     shortened += 1;
                     if overshoot > 0.5 * last_overshoot || shortened > MAX_SHORTENINGS {
                         checked = false;
@@ -1743,7 +1746,7 @@ fn fail(
         quantity,
         value,
         message: format!(
-            "{e}; step rejected {} times, the last with Δt = {dt:e} s",
+            "{e}; step rejected {} times (not counting shortenings for the accuracy limits), the last with Δt = {dt:e} s",
             tries + 1
         ),
     };

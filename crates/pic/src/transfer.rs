@@ -697,21 +697,24 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
         }
     }
 
-    /// The keep-flag buffer, for the burn module.
+    /// The grid geometry, for the implicit stiffness.
     pub(crate) fn geometry(&self) -> Geometry {
         self.geo
     }
 
+    /// The shape function, for the implicit stiffness.
     pub(crate) fn shape(&self) -> &S {
         &self.shape
     }
 
+    /// The scatter of the implicit stiffness.
     pub(crate) fn stiffness_scatter(
         &mut self,
     ) -> &mut Scatter<{ crate::implicit::STENCIL_VALUES }> {
         &mut self.stiff
     }
 
+    /// The keep-flag buffer, for the burn module.
     pub(crate) fn keep_buffer(&mut self) -> &mut Vec<bool> {
         &mut self.keep
     }

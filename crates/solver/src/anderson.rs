@@ -19,10 +19,10 @@ pub(crate) const DEPTH: usize = 4;
 
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Anderson {
-    /// Last iterate and update (weighted).
+    /// Last iterate and its plain update.
     x_prev: Vec<f64>,
     f_prev: Vec<f64>,
-    /// Differences of iterates and of updates, ring of `DEPTH`.
+    /// Differences of iterates and of plain updates (unweighted), ring of `DEPTH`.
     dx: Vec<Vec<f64>>,
     df: Vec<Vec<f64>>,
     len: usize,
@@ -58,7 +58,7 @@ impl Anderson {
             let k = self.head;
             for c in 0..n {
                 self.dx[k][c] = p[c] - self.x_prev[c];
-                self.df[k][c] = (delta[c] - self.f_prev[c]) * weight[c];
+                self.df[k][c] = delta[c] - self.f_prev[c];
             }
             self.head = (self.head + 1) % DEPTH;
             self.len = (self.len + 1).min(DEPTH);
@@ -70,30 +70,36 @@ impl Anderson {
         if m == 0 {
             return false;
         }
-        // Normal equations (ΔFᵀΔF) γ = ΔFᵀ f, f the weighted update.
+        // Normal equations (ΔFᵀW²ΔF) γ = ΔFᵀW² f with today's weights W (f the plain
+        // update).
         let mut a = [[0.0f64; DEPTH]; DEPTH];
         let mut b = [0.0f64; DEPTH];
         for i in 0..m {
             for j in 0..=i {
-                let s: f64 = self.df[i].iter().zip(&self.df[j]).map(|(x, y)| x * y).sum();
+                let s: f64 = self.df[i]
+                    .iter()
+                    .zip(&self.df[j])
+                    .zip(weight)
+                    .map(|((x, y), w)| x * y * w * w)
+                    .sum();
                 a[i][j] = s;
                 a[j][i] = s;
             }
             b[i] = self.df[i]
                 .iter()
                 .zip(delta.iter().zip(weight))
-                .map(|(x, (d, w))| x * d * w)
+                .map(|(x, (d, w))| x * d * w * w)
                 .sum();
         }
         let Some(gamma) = cholesky_solve(&mut a, &mut b, m) else {
             self.reset();
             return false;
         };
-        // delta ← f − (ΔX + ΔF) γ, unweighted.
+        // delta ← f − (ΔX + ΔF) γ.
         for c in 0..n {
             let mut s = 0.0;
             for (i, g) in gamma.iter().enumerate().take(m) {
-                s += g * (self.dx[i][c] + self.df[i][c] / weight[c]);
+                s += g * (self.dx[i][c] + self.df[i][c]);
             }
             delta[c] -= s;
         }
