@@ -153,8 +153,8 @@ fn adiabatic_thermal_explosion_time_matches_quadrature() {
     };
     let err = t_model / t_exact - 1.0;
     eprintln!("thermal explosion: t({t_run} K) quadrature {t_exact:.6e} s, model {t_model:.6e} s ({:+.3} %)", 100.0 * err);
-    // Issue 4: within 1 %.
-    assert!(err.abs() <= 0.01, "relative error {err}");
+    // About twice the measured error (−0.039 %).
+    assert!(err.abs() <= 8e-4, "relative error {err}");
 }
 
 #[test]

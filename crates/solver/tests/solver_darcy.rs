@@ -67,8 +67,9 @@ fn fixed_bed_flux_matches_drag_law() {
         "Darcy: G exact {g_exact:.6e} kg/(m² s), worst face error {:.3e} ({steps} steps)",
         worst
     );
-    // Issue 4: steady flux within 1 % of the drag-law value, on every face.
-    assert!(worst <= 0.01, "worst relative flux error {worst}");
+    // Steady flux of the drag law on every face, within about twice the measured error
+    // (0.114 %).
+    assert!(worst <= 2.5e-3, "worst relative flux error {worst}");
 }
 
 /// Throttling through the fixed bed of `fixed_bed_flux_matches_drag_law`: for an ideal gas

@@ -167,10 +167,10 @@ fn shock_tube_matches_exact_riemann_solution() {
         r.l1 / rho_l,
         r.shock_error_cells
     );
-    // Tolerances of issue 4: L1 error (domain mean) ≤ 4 % of ρL, shock within 2 cells.
-    assert!(r.l1 <= 0.04 * rho_l, "L1 = {} of ρL", r.l1 / rho_l);
+    // About twice the measured errors (L1 0.64 % of ρL, shock 0.13 cells).
+    assert!(r.l1 <= 0.013 * rho_l, "L1 = {} of ρL", r.l1 / rho_l);
     assert!(
-        r.shock_error_cells <= 2.0,
+        r.shock_error_cells <= 0.3,
         "shock off by {} cells",
         r.shock_error_cells
     );
@@ -202,8 +202,13 @@ fn shock_tube_second_order_option() {
         up.l1 / rho_l,
         r.shock_error_cells
     );
-    assert!(r.l1 <= 0.04 * rho_l);
-    assert!(r.shock_error_cells <= 2.0);
+    // About twice the measured errors (L1 0.55 % of ρL, shock 0.42 cells).
+    assert!(r.l1 <= 0.011 * rho_l, "L1 = {} of ρL", r.l1 / rho_l);
+    assert!(
+        r.shock_error_cells <= 0.9,
+        "shock off by {} cells",
+        r.shock_error_cells
+    );
     // The limited reconstruction must be at least as accurate as upwind.
     assert!(r.l1 <= up.l1);
 }

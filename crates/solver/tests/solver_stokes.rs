@@ -77,6 +77,6 @@ fn sliding_wall_profile_is_erfc() {
         "Stokes: max |u − U erfc| = {:.3e} U ({steps} steps)",
         worst / u_wall
     );
-    // Issue 4: within 2 % of U.
-    assert!(worst <= 0.02 * u_wall, "max error {} of U", worst / u_wall);
+    // About twice the measured error (1.9e-4 U).
+    assert!(worst <= 4e-4 * u_wall, "max error {} of U", worst / u_wall);
 }

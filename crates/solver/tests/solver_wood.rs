@@ -77,9 +77,9 @@ fn pulse_travels_at_wood_speed() {
         "Wood: c = {c_wood:.3} m/s, measured {speed:.3} m/s ({:+.2} %), {steps} steps",
         100.0 * (speed / c_wood - 1.0)
     );
-    // Issue 4: within 3 %.
+    // About twice the measured error (−0.93 %).
     assert!(
-        (speed / c_wood - 1.0).abs() <= 0.03,
+        (speed / c_wood - 1.0).abs() <= 0.02,
         "speed {speed} vs {c_wood}"
     );
 }
