@@ -1,0 +1,187 @@
+//! Stage 9 of the step and the accuracy check of stage 5: the changes a solved step
+//! makes, the Δt its limits give, and the state's own Δt limits — the one Δt rule of the
+//! solver and the driver (docs/numerics.md, "Next Δt").
+
+use super::*;
+
+impl Model {
+    pub(super) fn limit_cell(&self, limit: DtLimit) -> Option<usize> {
+        match limit {
+            DtLimit::TemperatureChange => Some(self.w.dtemp_cell),
+            DtLimit::PressureChange => Some(self.w.dp_cell),
+            DtLimit::BurnFraction => Some(self.w.burn_cell),
+            _ => None,
+        }
+    }
+
+    /// The accuracy measures of the solved (not yet committed) step: the largest burnt
+    /// fraction of a cell's solid, the largest relative pressure change and the largest
+    /// temperature change (in units of R0T²/E), with their cells in `w`.
+    pub(super) fn measure_changes(&mut self) -> (f64, f64, f64) {
+        let g = self.grid;
+        let v = g.cell_volume();
+        let floor = MASS_FLOOR * v;
+        let w = &mut self.w;
+        let mut burn = 0.0f64;
+        for c in 0..g.n_cells() {
+            if w.mst[c] > 0.0 && w.burnt[c] / w.mst[c] > burn {
+                burn = w.burnt[c] / w.mst[c];
+                w.burn_cell = c;
+            }
+        }
+        let p_floor = self.params.pressure_change_floor
+            * self.gas.pressure.iter().fold(0.0f64, |a, &p| a.max(p));
+        let mut max_dp = 0.0f64;
+        for c in 0..g.n_cells() {
+            let (p, p0) = (w.p[c], self.gas.pressure[c]);
+            let mg = w.mg_new[c].max(0.0);
+            // A cell whose gas is vanishing (θg below VANISHING_FRACTION before or after
+            // the step) does not set the pressure-change limit: its pressure is the
+            // solid's, whose EOS is linear in p (the Newton update is exact), and the
+            // rule exists for the gas (its linearised EOS and θg Dp/Dt work).
+            let theta_g1 = if mg > floor {
+                mg / (self.material.gas_density(p, w.tg_new[c]) * v)
+            } else {
+                0.0
+            };
+            if w.theta_g0[c].min(theta_g1) >= VANISHING_FRACTION {
+                let dp = ((p - p0) / p0.max(p_floor)).abs();
+                if dp > max_dp {
+                    max_dp = dp;
+                    w.dp_cell = c;
+                }
+            }
+        }
+        (burn, max_dp, w.max_dtemp)
+    }
+
+    /// The limits of Δt that the present state sets, before any step is taken: the
+    /// advective CFL (fastest gas, solid or moving wall), the explicit gas viscosity and,
+    /// with [`crate::SolidStress::Explicit`], the elastic CFL and the solid's explicit
+    /// viscosity — each times [`Params::time_step_factor`]. `None` if nothing bounds Δt
+    /// (a state at rest without explicit terms). The one Δt rule: [`StepInfo::dt_next`]
+    /// is the smaller of this, the accuracy limits of the step just taken and the growth
+    /// limit; the driver starts from a tenth of it.
+    pub fn state_dt_limit(&self) -> Option<(f64, DtLimit)> {
+        let g = &self.grid;
+        let p = &self.params;
+        let f = p.time_step_factor;
+        let h = g.dx().min(g.dy());
+        let mut best: Option<(f64, DtLimit)> = None;
+        let mut consider = |v: f64, why: DtLimit| {
+            if best.is_none_or(|(b, _)| v < b) {
+                best = Some((v, why));
+            }
+        };
+        let mut umax = 0.0f64;
+        let mut rho_min = f64::INFINITY;
+        for c in 0..g.n_cells() {
+            let u = self.gas.velocity_x[c].hypot(self.gas.velocity_y[c]);
+            let us = self.view.velocity_solid_x[c].hypot(self.view.velocity_solid_y[c]);
+            umax = umax.max(u).max(us);
+            if self.gas.mass[c] > 0.0 {
+                rho_min = rho_min.min(self.view.density_gas[c]);
+            }
+        }
+        for side in Side::ALL {
+            if let Some((u, _)) = self.boundaries.side(side).tangential_velocity_at(self.time) {
+                umax = umax.max(u.abs());
+            }
+        }
+        if umax > 0.0 {
+            consider(f * p.cfl_advective * h / umax, DtLimit::AdvectiveCfl);
+        }
+        if p.gas_viscosity && rho_min.is_finite() {
+            consider(
+                f * p.viscous_number * h * h * rho_min / self.material.mu_gas,
+                DtLimit::Viscous,
+            );
+        }
+        // The explicit solid stress: the elastic CFL and the solid's viscosity (a fixed
+        // bed does not move: neither applies).
+        if p.solid_stress == crate::SolidStress::Explicit && !p.solid_fixed {
+            if let Some(cl) = self
+                .solid
+                .max_wave_speed(&self.material, &self.view.density_solid)
+            {
+                consider(f * p.cfl_elastic * h / (cl + umax), DtLimit::ElasticCfl);
+                // The same diffusion number on ν_s = (μ2 + 2μ)/ρs (a hot spot on a fine
+                // grid hits this before the elastic CFL: at Δx = 76 µm, 1.4e-9 s against
+                // 1.0e-8 s).
+                let mu_s = self.material.bulk_viscosity + 2.0 * self.material.shear_viscosity;
+                let rho_s = self
+                    .view
+                    .density_solid
+                    .iter()
+                    .zip(&self.view.solid_mass)
+                    .filter(|(_, &ms)| ms > 0.0)
+                    .fold(f64::INFINITY, |a, (&r, _)| a.min(r));
+                if mu_s > 0.0 && rho_s.is_finite() {
+                    consider(
+                        f * p.viscous_number * h * h * rho_s / mu_s,
+                        DtLimit::Viscous,
+                    );
+                }
+            }
+        }
+        best
+    }
+
+    pub(super) fn next_dt(
+        &self,
+        dt: f64,
+        burn_frac: f64,
+        max_dp: f64,
+        max_dtemp: f64,
+    ) -> (f64, DtLimit) {
+        let p = &self.params;
+        let mut best = self.accuracy_dt(dt, burn_frac, max_dp, max_dtemp);
+        if p.max_dt_growth * dt < best.0 {
+            best = (p.max_dt_growth * dt, DtLimit::Growth);
+        }
+        if let Some((v, why)) = self.state_dt_limit() {
+            if v < best.0 {
+                best = (v, why);
+            }
+        }
+        best
+    }
+
+    /// The Δt the accuracy limits give after a step of length `dt` with these changes
+    /// (each change taken as proportional to Δt); infinite if nothing changed.
+    pub(super) fn accuracy_dt(
+        &self,
+        dt: f64,
+        burn_frac: f64,
+        max_dp: f64,
+        max_dtemp: f64,
+    ) -> (f64, DtLimit) {
+        let p = &self.params;
+        let f = p.time_step_factor;
+        let mut best = (f64::INFINITY, DtLimit::Growth);
+        let mut consider = |v: f64, why: DtLimit| {
+            if v < best.0 {
+                best = (v, why);
+            }
+        };
+        if burn_frac > 0.0 {
+            consider(
+                f * dt * p.max_burn_fraction / burn_frac,
+                DtLimit::BurnFraction,
+            );
+        }
+        if max_dtemp > 0.0 {
+            consider(
+                f * dt * p.max_temperature_change / max_dtemp,
+                DtLimit::TemperatureChange,
+            );
+        }
+        if max_dp > 0.0 {
+            consider(
+                f * dt * p.max_pressure_change / max_dp,
+                DtLimit::PressureChange,
+            );
+        }
+        best
+    }
+}
