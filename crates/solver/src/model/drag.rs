@@ -1,0 +1,252 @@
+//! Stage 4 of the step: densities at the start pressure, the gas viscous force and the
+//! implicit drag in closed form per cell, giving the mobilities of the pressure equation
+//! (docs/numerics.md, stage 4).
+
+use super::*;
+
+impl Model {
+    /// Gas viscous force (explicit), then the 2×2 backward-Euler drag per cell giving
+    /// `û_k` and the mobilities `β_k` with `u_k = û_k − β_k ∇p`.
+    pub(super) fn forces_and_drag(&mut self, dt: f64) {
+        let n = self.grid.n_cells();
+        let g = self.grid;
+        let (nx, ny) = (g.nx(), g.ny());
+        let (dx, dy) = (g.dx(), g.dy());
+        let v = g.cell_volume();
+        let m = self.material;
+        let w = &mut self.w;
+        // Densities and volume fractions at the old pressure (after exchange).
+        for c in 0..g.n_cells() {
+            let p = self.gas.pressure[c];
+            w.rho_g[c] = m.gas_density(p, w.tg1[c]);
+            w.hg1[c] = m.gas_enthalpy(w.tg1[c]);
+            w.rho_s[c] = m.solid_density(p, w.ts1[c]);
+            w.theta_g0[c] = (w.mg1[c] / (w.rho_g[c] * v)).clamp(0.0, 1.0);
+            // The pressure work of the step heats the gas; the stiff exchange passes
+            // the fraction share_s = f Cs/(Cs + Cg), f = 1 − e^{−k Δt (1/Cs + 1/Cg)},
+            // to the solid (exact for frozen k: no overshoot, energy conserved).
+            let cs = w.ms1t[c] * m.cp_solid;
+            let cg = w.mg1[c] * m.cp_gas;
+            w.share_s[c] = if cs > 0.0 && cg > 0.0 && w.kx[c] > 0.0 {
+                let f = -(-w.kx[c] * dt * (1.0 / cs + 1.0 / cg)).exp_m1();
+                f * cs / (cs + cg)
+            } else {
+                0.0
+            };
+        }
+        // Viscous force of the gas, θg μ ∇²u (per cell, N/m), into momx/momy.
+        w.momx.fill(0.0);
+        w.momy.fill(0.0);
+        if self.params.gas_viscosity {
+            let mu = m.mu_gas;
+            for j in 0..ny {
+                for i in 0..nx {
+                    let c = g.cell(i, j);
+                    let (ux, uy) = (w.ugx1[c], w.ugy1[c]);
+                    let mut fx = 0.0;
+                    let mut fy = 0.0;
+                    let nbs = [
+                        (i > 0, c.wrapping_sub(1), dy / dx, Side::Left),
+                        (i + 1 < nx, c + 1, dy / dx, Side::Right),
+                        (j > 0, c.wrapping_sub(nx), dx / dy, Side::Bottom),
+                        (j + 1 < ny, c + nx, dx / dy, Side::Top),
+                    ];
+                    for (inside, nb, geom, side) in nbs {
+                        if inside {
+                            fx += mu * geom * (w.ugx1[nb] - ux);
+                            fy += mu * geom * (w.ugy1[nb] - uy);
+                        } else if let Some((ut, phase)) =
+                            self.boundaries.side(side).tangential_velocity_at(self.time)
+                        {
+                            if phase.includes_gas() {
+                                // Dirichlet tangential velocity half a cell away.
+                                if side.normal_axis() == 0 {
+                                    fy += mu * geom * 2.0 * (ut - uy);
+                                } else {
+                                    fx += mu * geom * 2.0 * (ut - ux);
+                                }
+                            }
+                        }
+                    }
+                    w.momx[c] = w.theta_g0[c] * fx;
+                    w.momy[c] = w.theta_g0[c] * fy;
+                }
+            }
+        }
+        let floor = MASS_FLOOR * v;
+        let fixed = self.params.solid_fixed;
+        for c in 0..n {
+            let mg = w.mg1[c];
+            let ms = w.ms1[c];
+            let theta_g = w.theta_g0[c];
+            let theta_s = (ms / (w.rho_s[c] * v)).clamp(0.0, 1.0);
+            let bg = mg.max(floor) / dt;
+            let ugx = w.ugx1[c] + if mg > floor { dt * w.momx[c] / mg } else { 0.0 };
+            let ugy = w.ugy1[c] + if mg > floor { dt * w.momy[c] / mg } else { 0.0 };
+            w.drag[c] = 0.0;
+            w.kgs[c] = 0.0;
+            if ms <= floor {
+                // No solid: the gas alone; a phantom solid velocity follows the gas.
+                w.uhgx[c] = ugx;
+                w.uhgy[c] = ugy;
+                let b = v * theta_g / bg;
+                w.beta_gx[c] = b;
+                w.beta_gy[c] = b;
+                w.uhsx[c] = ugx;
+                w.uhsy[c] = ugy;
+                w.beta_sx[c] = b;
+                w.beta_sy[c] = b;
+                continue;
+            }
+            let a = ms / dt;
+            // The slip of the drag law's inertial term (decision A17).
+            let slip = match self.params.exchange_slip {
+                ExchangeSlip::Faces => w.slip[c],
+                ExchangeSlip::CellMean => {
+                    ((ugx - w.usx[c]).powi(2) + (ugy - w.usy[c]).powi(2)).sqrt()
+                }
+            };
+            let d = if mg > floor {
+                let t_sel = m.regime_temperature(w.ts1[c], w.tg1[c]);
+                let th = theta_g.clamp(1e-12, 1.0);
+                let kgs = self.coupling[c] * m.drag_coefficient(t_sel, th, w.rho_g[c], slip);
+                w.kgs[c] = kgs;
+                (v * theta_s * theta_g * kgs).min(1e30)
+            } else {
+                0.0
+            };
+            w.drag[c] = d;
+            if fixed {
+                // A fixed bed: infinite solid inertia.
+                w.uhsx[c] = 0.0;
+                w.uhsy[c] = 0.0;
+                w.beta_sx[c] = 0.0;
+                w.beta_sy[c] = 0.0;
+                w.uhgx[c] = bg * ugx / (bg + d);
+                w.uhgy[c] = bg * ugy / (bg + d);
+                let b = v * theta_g / (bg + d);
+                w.beta_gx[c] = b;
+                w.beta_gy[c] = b;
+                continue;
+            }
+            // The 2×2 backward-Euler drag: a (us' − us) = d (ug' − us') − θs V ∂p,
+            // bg (ug' − ug) = −d (ug' − us') − θg V ∂p.
+            let det = a * bg + d * (a + bg);
+            let (usx, usy) = (w.usx[c], w.usy[c]);
+            w.uhsx[c] = ((bg + d) * a * usx + d * bg * ugx) / det;
+            w.uhsy[c] = ((bg + d) * a * usy + d * bg * ugy) / det;
+            w.uhgx[c] = (d * a * usx + (a + d) * bg * ugx) / det;
+            w.uhgy[c] = (d * a * usy + (a + d) * bg * ugy) / det;
+            let bs = v * ((bg + d) * theta_s + d * theta_g) / det;
+            let bgm = v * (d * theta_s + (a + d) * theta_g) / det;
+            w.beta_sx[c] = bs;
+            w.beta_sy[c] = bs;
+            w.beta_gx[c] = bgm;
+            w.beta_gy[c] = bgm;
+        }
+        // A moving wall that carries the gas (decision A9): the tangential gas velocity
+        // of the first cell layer is the wall's, whatever the pressure gradient and the
+        // drag; the solid of the layer feels the drag of that gas,
+        // a (us' − us) = d (U − us') − θs V ∂p.
+        for pc in &self.plate {
+            let Some((u_wall, phase)) = self
+                .boundaries
+                .side(pc.side)
+                .tangential_velocity_at(self.time)
+            else {
+                continue;
+            };
+            let c = pc.cell;
+            if !phase.includes_gas() || w.mg1[c] <= floor {
+                continue;
+            }
+            let (uhg, bgv, uhs, bsv, us) = if pc.axis == 0 {
+                (
+                    &mut w.uhgx,
+                    &mut w.beta_gx,
+                    &mut w.uhsx,
+                    &mut w.beta_sx,
+                    w.usx[c],
+                )
+            } else {
+                (
+                    &mut w.uhgy,
+                    &mut w.beta_gy,
+                    &mut w.uhsy,
+                    &mut w.beta_sy,
+                    w.usy[c],
+                )
+            };
+            uhg[c] = u_wall;
+            bgv[c] = 0.0;
+            let ms = w.ms1[c];
+            if ms <= floor {
+                uhs[c] = u_wall;
+                bsv[c] = 0.0;
+            } else if fixed {
+                uhs[c] = 0.0;
+                bsv[c] = 0.0;
+            } else {
+                let a = ms / dt;
+                let d = w.drag[c];
+                let theta_s = (ms / (w.rho_s[c] * v)).clamp(0.0, 1.0);
+                uhs[c] = (a * us + d * u_wall) / (a + d);
+                bsv[c] = v * theta_s / (a + d);
+            }
+        }
+        // Face densities: (Mk/V) of each cell and its limited slopes.
+        w.sqx_g.fill(0.0);
+        w.sqy_g.fill(0.0);
+        w.sqx_s.fill(0.0);
+        w.sqy_s.fill(0.0);
+        if self.params.advection == Advection::VanLeer {
+            for j in 0..ny {
+                for i in 0..nx {
+                    let c = g.cell(i, j);
+                    if i > 0 && i + 1 < nx {
+                        w.sqx_g[c] = van_leer(w.mg1[c] - w.mg1[c - 1], w.mg1[c + 1] - w.mg1[c]) / v;
+                        w.sqx_s[c] = van_leer(w.ms1[c] - w.ms1[c - 1], w.ms1[c + 1] - w.ms1[c]) / v;
+                    }
+                    if j > 0 && j + 1 < ny {
+                        w.sqy_g[c] =
+                            van_leer(w.mg1[c] - w.mg1[c - nx], w.mg1[c + nx] - w.mg1[c]) / v;
+                        w.sqy_s[c] =
+                            van_leer(w.ms1[c] - w.ms1[c - nx], w.ms1[c + nx] - w.ms1[c]) / v;
+                    }
+                }
+            }
+        }
+        // Constants of the interior faces for the outer iterations.
+        let advect2 = self.params.advection == Advection::VanLeer;
+        let mut xc = std::mem::replace(&mut w.xc, FaceConstants::new(0));
+        let mut yc = std::mem::replace(&mut w.yc, FaceConstants::new(0));
+        for j in 0..ny {
+            for i in 1..nx {
+                xc.set(
+                    w,
+                    g.xface(i, j),
+                    g.cell(i - 1, j),
+                    g.cell(i, j),
+                    0,
+                    v,
+                    advect2,
+                );
+            }
+        }
+        for j in 1..ny {
+            for i in 0..nx {
+                yc.set(
+                    w,
+                    g.yface(i, j),
+                    g.cell(i, j - 1),
+                    g.cell(i, j),
+                    1,
+                    v,
+                    advect2,
+                );
+            }
+        }
+        w.xc = xc;
+        w.yc = yc;
+    }
+}

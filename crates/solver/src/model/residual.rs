@@ -1,0 +1,550 @@
+//! Stages 5–6 of the step for a trial pressure: face velocities and fluxes, the cell
+//! balances, the residual of the volume constraint and the matrix of its Newton step
+//! (docs/numerics.md, stages 5 and 6).
+
+use super::*;
+
+impl Model {
+    /// Evaluates face velocities, fluxes, the predicted end-of-step gas mass, enthalpy
+    /// and solid mass and the volume residual at the pressure `w.p`; with `assemble`,
+    /// also the Jacobian (the SPD 5-point system) into `system`.
+    pub(super) fn evaluate(&mut self, dt: f64, assemble: bool) -> (f64, usize) {
+        let g = self.grid;
+        let (nx, ny) = (g.nx(), g.ny());
+        let (dx, dy) = (g.dx(), g.dy());
+        let v = g.cell_volume();
+        let m = self.material;
+        let drag_heating = self.params.drag_heating;
+        let w = &mut self.w;
+        let floor = MASS_FLOOR * v;
+        // Cell pressure gradient from face pressures, one row at a time on row slices
+        // (a pressure side gives its pressure on the face, any other side the cell's).
+        let side_p = |side: Side| match *self.boundaries.side(side) {
+            BoundaryCondition::Pressure { pressure, .. } => Some(pressure),
+            _ => None,
+        };
+        let (p_left, p_right) = (side_p(Side::Left), side_p(Side::Right));
+        let (p_bottom, p_top) = (side_p(Side::Bottom), side_p(Side::Top));
+        for j in 0..ny {
+            let base = nx * j;
+            let row = base..base + nx;
+            let pr_ = &w.p[row.clone()];
+            let pb_ = (j > 0).then(|| &w.p[base - nx..base]);
+            let pt_ = (j + 1 < ny).then(|| &w.p[base + nx..base + 2 * nx]);
+            let (uhgx, uhgy, beta_gx, beta_gy) = (
+                &w.uhgx[row.clone()],
+                &w.uhgy[row.clone()],
+                &w.beta_gx[row.clone()],
+                &w.beta_gy[row.clone()],
+            );
+            let gpx = &mut w.gpx[row.clone()];
+            let gpy = &mut w.gpy[row.clone()];
+            let ulx = &mut w.ulx[row.clone()];
+            let uly = &mut w.uly[row.clone()];
+            let kel = &mut w.kel[row];
+            for i in 0..nx {
+                let pc = pr_[i];
+                let pl = if i > 0 {
+                    0.5 * (pc + pr_[i - 1])
+                } else {
+                    p_left.unwrap_or(pc)
+                };
+                let pr = if i + 1 < nx {
+                    0.5 * (pc + pr_[i + 1])
+                } else {
+                    p_right.unwrap_or(pc)
+                };
+                let pb = match pb_ {
+                    Some(pb_) => 0.5 * (pc + pb_[i]),
+                    None => p_bottom.unwrap_or(pc),
+                };
+                let pt = match pt_ {
+                    Some(pt_) => 0.5 * (pc + pt_[i]),
+                    None => p_top.unwrap_or(pc),
+                };
+                let (gx, gy) = ((pr - pl) / dx, (pt - pb) / dy);
+                gpx[i] = gx;
+                gpy[i] = gy;
+                // Lagrangian gas velocity and its kinetic energy, for the face fluxes.
+                let ux = uhgx[i] - beta_gx[i] * gx;
+                let uy = uhgy[i] - beta_gy[i] * gy;
+                ulx[i] = ux;
+                uly[i] = uy;
+                kel[i] = 0.5 * (ux * ux + uy * uy);
+            }
+        }
+        w.out_gas = 0.0;
+        w.out_enthalpy = 0.0;
+        if assemble {
+            // Every interior face coefficient is written below; the boundary entries of
+            // `ax`/`ay` are never read (nor written: they stay zero).
+            w.jdiag.fill(0.0);
+        }
+        // One face between cell `lo` (lower coordinate) and `hi`; `axis` 0 = x.
+        // Returns nothing; writes fluxes (positive in +axis direction).
+        struct FaceOut {
+            fg: f64,
+            fh: f64,
+            fmx: f64,
+            fmy: f64,
+            fk: f64,
+            fs: f64,
+            coef: f64,
+            w: f64,
+        }
+        let (cfx, cfy) = (dt * dy / dx, dt * dx / dy);
+        // Boundary faces: fluxes positive outward from the cell, turned to the axis.
+        macro_rules! boundary {
+            ($f:expr, $c:expr, $side:expr, $sign:expr, $axis:expr, $area:expr, $d:expr,
+             $fg:ident, $fh:ident, $fmx:ident, $fmy:ident, $fk:ident, $fs:ident,
+             $fw:ident) => {{
+                let (f, c, sign) = ($f, $c, $sign);
+                let o = boundary_face(
+                    w,
+                    &m,
+                    &self.boundaries,
+                    c,
+                    $side,
+                    $axis,
+                    $area,
+                    $d,
+                    dt,
+                    v,
+                    floor,
+                );
+                w.$fg[f] = sign * o.fg;
+                w.$fh[f] = sign * o.fh;
+                w.$fmx[f] = sign * o.fmx;
+                w.$fmy[f] = sign * o.fmy;
+                w.$fk[f] = sign * o.fk;
+                w.$fs[f] = sign * o.fs;
+                w.$fw[f] = sign * o.w;
+                w.out_gas += o.fg;
+                w.out_enthalpy += o.fh;
+                if assemble {
+                    w.jdiag[c] += o.coef;
+                }
+            }};
+        }
+        // Interior faces of one row of faces on row slices: `lo`/`hi` cell rows (the
+        // same row for x-faces), face index `k` in the face row, cells `il`/`ih` in
+        // their rows. Same expressions as `interior`.
+        macro_rules! interior_row {
+            ($fc:expr, $frow:expr, $lrow:expr, $hrow:expr, $range:expr, $off:expr,
+             $area:expr, $d:expr, $cf:expr, $coef:expr,
+             $fg:ident, $fh:ident, $fmx:ident, $fmy:ident, $fk:ident, $fs:ident,
+             $fw:ident) => {{
+                let fc = $fc;
+                let fr = $frow;
+                let (lr, hr) = ($lrow, $hrow);
+                let (bg, bs, ug0, us0) = (
+                    &fc.bg[fr.clone()],
+                    &fc.bs[fr.clone()],
+                    &fc.ug0[fr.clone()],
+                    &fc.us0[fr.clone()],
+                );
+                let (qgl, qgh, qsl, qsh) = (
+                    &fc.qg_lo[fr.clone()],
+                    &fc.qg_hi[fr.clone()],
+                    &fc.qs_lo[fr.clone()],
+                    &fc.qs_hi[fr.clone()],
+                );
+                let (rg, rs) = (&fc.rg[fr.clone()], &fc.rs[fr.clone()]);
+                let (pl, ph) = (&w.p[lr.clone()], &w.p[hr.clone()]);
+                let (hgl, hgh) = (&w.hg1[lr.clone()], &w.hg1[hr.clone()]);
+                let (uxl, uxh) = (&w.ulx[lr.clone()], &w.ulx[hr.clone()]);
+                let (uyl, uyh) = (&w.uly[lr.clone()], &w.uly[hr.clone()]);
+                let (kl, kh) = (&w.kel[lr.clone()], &w.kel[hr.clone()]);
+                let o_g = &mut w.$fg[fr.clone()];
+                let o_h = &mut w.$fh[fr.clone()];
+                let o_mx = &mut w.$fmx[fr.clone()];
+                let o_my = &mut w.$fmy[fr.clone()];
+                let o_k = &mut w.$fk[fr.clone()];
+                let o_s = &mut w.$fs[fr.clone()];
+                let o_w = &mut w.$fw[fr.clone()];
+                let coef: &mut [f64] = &mut $coef[fr];
+                let off: usize = $off;
+                for k in $range {
+                    let (il, ih) = (k - off, k);
+                    let dp = (ph[ih] - pl[il]) / $d;
+                    let ug = ug0[k] - bg[k] * dp;
+                    let us = us0[k] - bs[k] * dp;
+                    let qg;
+                    let (hg, ux, uy, ke) = if ug >= 0.0 {
+                        qg = qgl[k];
+                        (hgl[il], uxl[il], uyl[il], kl[il])
+                    } else {
+                        qg = qgh[k];
+                        (hgh[ih], uxh[ih], uyh[ih], kh[ih])
+                    };
+                    let qs = if us >= 0.0 { qsl[k] } else { qsh[k] };
+                    let fg = $area * ug * qg;
+                    o_g[k] = fg;
+                    o_h[k] = fg * hg;
+                    o_mx[k] = fg * ux;
+                    o_my[k] = fg * uy;
+                    o_k[k] = fg * ke;
+                    o_s[k] = $area * us * qs;
+                    o_w[k] = ug - us;
+                    if assemble {
+                        coef[k] = $cf * (bg[k] * qg / rg[k] + bs[k] * qs / rs[k]);
+                    }
+                }
+            }};
+        }
+        // x-faces
+        for j in 0..ny {
+            let xr = (nx + 1) * j;
+            let row = nx * j..nx * (j + 1);
+            boundary!(
+                xr,
+                g.cell(0, j),
+                Side::Left,
+                -1.0,
+                0,
+                dy,
+                dx,
+                fxg,
+                fxh,
+                fxmx,
+                fxmy,
+                fxk,
+                fxs,
+                wfx
+            );
+            interior_row!(
+                &w.xc,
+                xr..xr + nx + 1,
+                row.clone(),
+                row.clone(),
+                1..nx,
+                1,
+                dy,
+                dx,
+                cfx,
+                self.system.ax,
+                fxg,
+                fxh,
+                fxmx,
+                fxmy,
+                fxk,
+                fxs,
+                wfx
+            );
+            boundary!(
+                xr + nx,
+                g.cell(nx - 1, j),
+                Side::Right,
+                1.0,
+                0,
+                dy,
+                dx,
+                fxg,
+                fxh,
+                fxmx,
+                fxmy,
+                fxk,
+                fxs,
+                wfx
+            );
+        }
+        // y-faces
+        for i in 0..nx {
+            boundary!(
+                g.yface(i, 0),
+                g.cell(i, 0),
+                Side::Bottom,
+                -1.0,
+                1,
+                dx,
+                dy,
+                fyg,
+                fyh,
+                fymx,
+                fymy,
+                fyk,
+                fys,
+                wfy
+            );
+        }
+        for j in 1..ny {
+            let yr = nx * j;
+            interior_row!(
+                &w.yc,
+                yr..yr + nx,
+                nx * (j - 1)..nx * j,
+                nx * j..nx * (j + 1),
+                0..nx,
+                0,
+                dx,
+                dy,
+                cfy,
+                self.system.ay,
+                fyg,
+                fyh,
+                fymx,
+                fymy,
+                fyk,
+                fys,
+                wfy
+            );
+        }
+        for i in 0..nx {
+            boundary!(
+                g.yface(i, ny),
+                g.cell(i, ny - 1),
+                Side::Top,
+                1.0,
+                1,
+                dx,
+                dy,
+                fyg,
+                fyh,
+                fymx,
+                fymy,
+                fyk,
+                fys,
+                wfy
+            );
+        }
+
+        /// A boundary face seen from its interior cell `c`, fluxes positive outward.
+        #[allow(clippy::too_many_arguments)]
+        fn boundary_face(
+            w: &Work,
+            m: &Material,
+            b: &Boundaries,
+            c: usize,
+            side: Side,
+            axis: usize,
+            area: f64,
+            d: f64,
+            dt: f64,
+            v: f64,
+            floor: f64,
+        ) -> FaceOut {
+            let zero = FaceOut {
+                fg: 0.0,
+                fh: 0.0,
+                fmx: 0.0,
+                fmy: 0.0,
+                fk: 0.0,
+                fs: 0.0,
+                coef: 0.0,
+                w: 0.0,
+            };
+            let BoundaryCondition::Pressure {
+                pressure,
+                temperature,
+            } = *b.side(side)
+            else {
+                return zero;
+            };
+            let n = side.outward_normal()[axis];
+            let (uhg, uhs, beta_g, beta_s) = if axis == 0 {
+                (w.uhgx[c], w.uhsx[c], w.beta_gx[c], w.beta_sx[c])
+            } else {
+                (w.uhgy[c], w.uhsy[c], w.beta_gy[c], w.beta_sy[c])
+            };
+            // Outward normal velocities; the boundary pressure sits on the face, half a
+            // cell from the centre.
+            let half = 0.5 * d;
+            let dpn = (pressure - w.p[c]) / half;
+            let ug = n * uhg - beta_g * dpn;
+            // A confining side holds the solid (A14): no solid crosses it, and its
+            // face velocity is the side's, zero (the particles' nodes on the side are
+            // held at zero normal velocity, `solid::solid_node_conditions`).
+            let held = b.solid_held(side);
+            let us = if held { 0.0 } else { n * uhs - beta_s * dpn };
+            let (qg, hg) = if ug >= 0.0 {
+                (w.mg1[c] / v, w.hg1[c])
+            } else {
+                // Inflow takes the boundary state at the cell's gas fraction.
+                let theta = if w.mg1[c] > floor { w.theta_g0[c] } else { 1.0 };
+                (
+                    theta * m.gas_density(pressure, temperature),
+                    m.gas_enthalpy(temperature),
+                )
+            };
+            let qs = if us >= 0.0 { w.ms1[c] / v } else { 0.0 };
+            let fg = area * ug * qg;
+            let fs = area * us * qs;
+            let solid_coef = if held { 0.0 } else { beta_s * qs / w.rho_s[c] };
+            let coef = dt * area / half * (beta_g * qg / w.rho_g[c] + solid_coef);
+            FaceOut {
+                fg,
+                fh: fg * hg,
+                fmx: fg * w.ulx[c],
+                fmy: fg * w.uly[c],
+                fk: fg * w.kel[c],
+                fs,
+                coef,
+                w: ug - us,
+            }
+        }
+
+        // Cell balances and the residual, one grid row at a time on row slices (no
+        // bounds checks in the inner loop).
+        let mut worst = 0.0f64;
+        let mut worst_cell = 0;
+        for j in 0..ny {
+            let base = nx * j;
+            let row = base..base + nx;
+            let xrow = (nx + 1) * j..(nx + 1) * (j + 1);
+            let (brow, trow) = (base..base + nx, base + nx..base + 2 * nx);
+            let fxg = &w.fxg[xrow.clone()];
+            let fxh = &w.fxh[xrow.clone()];
+            let fxs = &w.fxs[xrow.clone()];
+            let fxmx = &w.fxmx[xrow.clone()];
+            let fxmy = &w.fxmy[xrow.clone()];
+            let fxk = &w.fxk[xrow.clone()];
+            let (fyg_b, fyg_t) = (&w.fyg[brow.clone()], &w.fyg[trow.clone()]);
+            let (fyh_b, fyh_t) = (&w.fyh[brow.clone()], &w.fyh[trow.clone()]);
+            let (fys_b, fys_t) = (&w.fys[brow.clone()], &w.fys[trow.clone()]);
+            let (fymx_b, fymx_t) = (&w.fymx[brow.clone()], &w.fymx[trow.clone()]);
+            let (fymy_b, fymy_t) = (&w.fymy[brow.clone()], &w.fymy[trow.clone()]);
+            let (fyk_b, fyk_t) = (&w.fyk[brow.clone()], &w.fyk[trow.clone()]);
+            let mg1 = &w.mg1[row.clone()];
+            let ms1 = &w.ms1[row.clone()];
+            let p = &w.p[row.clone()];
+            let uhgx = &w.uhgx[row.clone()];
+            let uhgy = &w.uhgy[row.clone()];
+            let beta_gx = &w.beta_gx[row.clone()];
+            let beta_gy = &w.beta_gy[row.clone()];
+            let uhsx = &w.uhsx[row.clone()];
+            let uhsy = &w.uhsy[row.clone()];
+            let beta_sx = &w.beta_sx[row.clone()];
+            let beta_sy = &w.beta_sy[row.clone()];
+            let drag = &w.drag[row.clone()];
+            let gpx = &w.gpx[row.clone()];
+            let gpy = &w.gpy[row.clone()];
+            let ugx1 = &w.ugx1[row.clone()];
+            let ugy1 = &w.ugy1[row.clone()];
+            let theta_g0 = &w.theta_g0[row.clone()];
+            let hg1 = &w.hg1[row.clone()];
+            let share_s = &w.share_s[row.clone()];
+            let ts1 = &w.ts1[row.clone()];
+            let ms1t = &w.ms1t[row.clone()];
+            let tg1 = &w.tg1[row.clone()];
+            let jdiag = &w.jdiag[row.clone()];
+            let p0s = &self.gas.pressure[row.clone()];
+            let pnx_o = &mut w.pnx[row.clone()];
+            let pny_o = &mut w.pny[row.clone()];
+            let work_o = &mut w.work[row.clone()];
+            let diss_o = &mut w.diss[row.clone()];
+            let dheat_o = &mut w.dheat[row.clone()];
+            let ts_new_o = &mut w.ts_new[row.clone()];
+            let mg_new_o = &mut w.mg_new[row.clone()];
+            let ms_new_o = &mut w.ms_new[row.clone()];
+            let hg_new_o = &mut w.hg_new[row.clone()];
+            let tg_new_o = &mut w.tg_new[row.clone()];
+            let resid_o = &mut w.resid[row.clone()];
+            let diag = &mut self.system.diag[row];
+            for i in 0..nx {
+                let net_g = fxg[i + 1] - fxg[i] + fyg_t[i] - fyg_b[i];
+                let net_h = fxh[i + 1] - fxh[i] + fyh_t[i] - fyh_b[i];
+                let net_s = fxs[i + 1] - fxs[i] + fys_t[i] - fys_b[i];
+                let mg = mg1[i] - dt * net_g;
+                let ms = ms1[i] - dt * net_s;
+                let p = p[i];
+                let p0 = p0s[i];
+                // θg Dp/Dt (A10): θg V (Δp + Δt ū·∇p), ū the mean of the start and
+                // Lagrangian velocities, so that the work on the enthalpy is exactly
+                // the negative of the pressure work on the kinetic energy.
+                let ugx = uhgx[i] - beta_gx[i] * gpx[i];
+                let ugy = uhgy[i] - beta_gy[i] * gpy[i];
+                let ubx = 0.5 * (ugx + ugx1[i]);
+                let uby = 0.5 * (ugy + ugy1[i]);
+                let work = theta_g0[i] * v * ((p - p0) + dt * (ubx * gpx[i] + uby * gpy[i]));
+                // Momentum after transport, and the kinetic energy the upwind transport
+                // destroys (conservatively advected KE minus the KE of the advected
+                // momentum): returned to the enthalpy, so that total energy is conserved
+                // and shocks move at the right speed.
+                let net_px = fxmx[i + 1] - fxmx[i] + fymx_t[i] - fymx_b[i];
+                let net_py = fxmy[i + 1] - fxmy[i] + fymy_t[i] - fymy_b[i];
+                let net_k = fxk[i + 1] - fxk[i] + fyk_t[i] - fyk_b[i];
+                let px = mg1[i] * ugx - dt * net_px;
+                let py = mg1[i] * ugy - dt * net_py;
+                let diss = if mg > floor {
+                    0.5 * mg1[i] * (ugx * ugx + ugy * ugy)
+                        - dt * net_k
+                        - 0.5 * (px * px + py * py) / mg
+                } else {
+                    0.0
+                };
+                // Work of the drag force at the end-of-step velocities (A16): exactly
+                // the kinetic energy the backward-Euler drag removes.
+                let dheat = if drag_heating && mg > floor && drag[i] > 0.0 {
+                    let sx = ugx - (uhsx[i] - beta_sx[i] * gpx[i]);
+                    let sy = ugy - (uhsy[i] - beta_sy[i] * gpy[i]);
+                    dt * drag[i] * (sx * sx + sy * sy)
+                } else {
+                    0.0
+                };
+                pnx_o[i] = px;
+                pny_o[i] = py;
+                work_o[i] = work;
+                diss_o[i] = diss;
+                dheat_o[i] = dheat;
+                let heat = work + diss + dheat;
+                let share = share_s[i];
+                let h = mg1[i] * hg1[i] - dt * net_h + heat * (1.0 - share);
+                let ts_new = if share > 0.0 {
+                    ts1[i] + heat * share / (ms1t[i] * m.cp_solid)
+                } else {
+                    ts1[i]
+                };
+                ts_new_o[i] = ts_new;
+                mg_new_o[i] = mg;
+                ms_new_o[i] = ms;
+                hg_new_o[i] = h;
+                let (vol_g, dvg) = if mg > floor {
+                    let tg = m.gas_temperature(h / mg);
+                    tg_new_o[i] = tg;
+                    let rg = m.gas_density(p, tg);
+                    // Compressibility with the heat of compression: dTg/dp = θg V (1 −
+                    // share_s)/(Mg Cpg) (adiabatic when the exchange is slow).
+                    let drdp = m.gas_density_dp(tg)
+                        + m.gas_density_dt(p, tg) * theta_g0[i] * v * (1.0 - share)
+                            / (mg * m.cp_gas);
+                    // In a violent expansion (Mg' ≪ θg V ρg) the heat of compression
+                    // can exceed the isothermal response and make this negative; the
+                    // Jacobian is kept SPD with half the consistent adiabatic value
+                    // (the residual stays exact, only the Newton step is affected).
+                    let floor =
+                        0.5 * (1.0 - 1.0 / (m.eos_bg * m.cp_gas)).max(0.0) * m.gas_density_dp(tg);
+                    (mg / rg, mg * drdp.max(floor) / (rg * rg))
+                } else {
+                    tg_new_o[i] = tg1[i];
+                    (mg.max(0.0) / m.gas_density(p, tg1[i]), 0.0)
+                };
+                let (vol_s, dvs) = if ms > floor {
+                    let rs = m.solid_density(p, ts_new);
+                    let dtdp = if share > 0.0 {
+                        theta_g0[i] * v * share / (ms1t[i] * m.cp_solid)
+                    } else {
+                        0.0
+                    };
+                    let drdp = (m.solid_density_dp(ts_new) + m.solid_density_dt(p, ts_new) * dtdp)
+                        .max(0.5 * m.solid_density_dp(ts_new));
+                    (ms / rs, ms * drdp / (rs * rs))
+                } else {
+                    (0.0, 0.0)
+                };
+                let r = v - vol_g - vol_s;
+                resid_o[i] = r;
+                let rel = (r / v).abs();
+                let rel = if rel.is_nan() { f64::INFINITY } else { rel };
+                if rel > worst {
+                    worst = rel;
+                    worst_cell = base + i;
+                }
+                if assemble {
+                    // Keep the diagonal strictly positive even for vanished phases.
+                    diag[i] = (dvg + dvs).max(1e-30 * v / p.max(1.0)) + jdiag[i];
+                }
+            }
+        }
+        (worst, worst_cell)
+    }
+}
