@@ -1,6 +1,6 @@
 //! Stage 9 of the step and the accuracy check of stage 5: the changes a solved step
 //! makes, the Δt its limits give, and the state's own Δt limits — the one Δt rule of the
-//! solver and the driver (docs/numerics.md, "Next Δt").
+//! solver and the driver (docs/numerics.md, "Stages of one step", stage 9).
 
 use super::*;
 
