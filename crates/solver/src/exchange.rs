@@ -23,6 +23,7 @@
 //! exchange alone `D' = D e^{−λ h}` keeps its sign, for any `Ke ≥ 0` and any `h`.
 //! Nothing here allocates.
 
+use crate::params::ReactionModel;
 use ignis_laws::Material;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -54,30 +55,62 @@ pub trait ExchangeLaws {
     fn reaction_rate(&self, state: &LocalState) -> f64;
 }
 
-/// The paper's closures from ignis-laws: `Ke` from the Nusselt law (18) with the regime
-/// temperature of decision A3 and `ρg` from the gas EOS (12) at the fixed pressure, and
-/// `R` from the pore-burning law (16) with decision A7.
+/// The closures from ignis-laws, the one implementation the coupled step and the property
+/// tests use: `Ke` from the Nusselt law (18) with the regime temperature of decision A3,
+/// `ρg` from the gas EOS (12) at the fixed pressure and the cell's coupling factor (or 0
+/// without heat exchange), and `R` from the law [`ReactionModel`] chooses (the paper's
+/// pore-burning law (16) with decision A7 by default, θg kept below 1 − 1e-12).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ModelLaws<'a> {
     /// Material parameters (the laws' constants).
     pub material: &'a Material,
     /// Slip speed `|ug − us|`, m/s, held fixed over the call (enters `Re'` of (18)).
     pub slip: f64,
+    /// Factor on `Ke` (reduced-coupling layers; 1 elsewhere).
+    pub coupling: f64,
+    /// The reaction rate law.
+    pub reaction: ReactionModel,
+    /// Whether the phases exchange heat at all.
+    pub heat_exchange: bool,
+}
+
+impl<'a> ModelLaws<'a> {
+    /// The paper's laws at slip `slip`: full coupling, pore burning, heat exchange on.
+    pub fn paper(material: &'a Material, slip: f64) -> Self {
+        Self {
+            material,
+            slip,
+            coupling: 1.0,
+            reaction: ReactionModel::PoreBurning,
+            heat_exchange: true,
+        }
+    }
 }
 
 impl ExchangeLaws for ModelLaws<'_> {
     #[inline]
     fn heat_exchange_coefficient(&self, s: &LocalState) -> f64 {
+        if !self.heat_exchange {
+            return 0.0;
+        }
         let m = self.material;
         let t_select = m.regime_temperature(s.solid_temperature, s.gas_temperature);
         let rho_g = m.gas_density(s.pressure, s.gas_temperature);
-        m.heat_exchange_coefficient(t_select, s.theta_g, rho_g, self.slip)
+        self.coupling * m.heat_exchange_coefficient(t_select, s.theta_g, rho_g, self.slip)
     }
 
     #[inline]
     fn reaction_rate(&self, s: &LocalState) -> f64 {
-        self.material
-            .reaction_rate(s.solid_temperature, s.gas_temperature, s.theta_g)
+        match self.reaction {
+            ReactionModel::PoreBurning => {
+                let tg = s.theta_g.clamp(0.0, 1.0 - 1e-12);
+                self.material
+                    .reaction_rate(s.solid_temperature, s.gas_temperature, tg)
+            }
+            ReactionModel::ArrheniusOnly => self.material.arrhenius_rate(s.solid_temperature),
+            ReactionModel::Constant(r) => r,
+            ReactionModel::Inert => 0.0,
+        }
     }
 }
 

@@ -11,7 +11,7 @@ use ignis_grid::{Boundaries, BoundaryCondition, GasWallCondition, Grid, Side};
 use ignis_laws::Material;
 use serde::{Deserialize, Serialize};
 
-use crate::exchange::{integrate_cell, ExchangeInput, ExchangeLaws, LocalState};
+use crate::exchange::{integrate_cell, ExchangeInput, ExchangeLaws, LocalState, ModelLaws};
 use crate::params::{
     Advection, DtLimit, ExchangeSlip, Params, Quantity, ReactionModel, SetupError, StageSeconds,
     StepError, StepInfo,
@@ -484,40 +484,6 @@ impl FaceConstants {
         self.qs_hi[f] = w.ms1[hi] / v - if advect2 { 0.5 * ss_hi } else { 0.0 };
         self.rg[f] = 0.5 * (w.rho_g[lo] + w.rho_g[hi]);
         self.rs[f] = 0.5 * (w.rho_s[lo] + w.rho_s[hi]);
-    }
-}
-
-/// The laws of the exchange integrator chosen by [`Params::reaction`] and
-/// [`Params::heat_exchange`], with the cell's coupling factor.
-struct CellLaws<'a> {
-    material: &'a Material,
-    slip: f64,
-    coupling: f64,
-    reaction: ReactionModel,
-    heat_exchange: bool,
-}
-
-impl ExchangeLaws for CellLaws<'_> {
-    fn heat_exchange_coefficient(&self, s: &LocalState) -> f64 {
-        if !self.heat_exchange {
-            return 0.0;
-        }
-        let m = self.material;
-        let t_select = m.regime_temperature(s.solid_temperature, s.gas_temperature);
-        let rho_g = m.gas_density(s.pressure, s.gas_temperature);
-        self.coupling * m.heat_exchange_coefficient(t_select, s.theta_g, rho_g, self.slip)
-    }
-    fn reaction_rate(&self, s: &LocalState) -> f64 {
-        match self.reaction {
-            ReactionModel::PoreBurning => {
-                let tg = s.theta_g.clamp(0.0, 1.0 - 1e-12);
-                self.material
-                    .reaction_rate(s.solid_temperature, s.gas_temperature, tg)
-            }
-            ReactionModel::ArrheniusOnly => self.material.arrhenius_rate(s.solid_temperature),
-            ReactionModel::Constant(r) => r,
-            ReactionModel::Inert => 0.0,
-        }
     }
 }
 

@@ -204,7 +204,7 @@ proptest! {
         let mut c = cell(&m, P0, ts, tg, theta_g);
         c.solid_heating = qs;
         c.gas_heating = qg;
-        let laws = ModelLaws { material: &m, slip };
+        let laws = ModelLaws::paper(&m, slip);
         let out = integrate_cell(&m, &laws, &Default::default(), &c, dt).unwrap();
         let h0 = enthalpy(&m, c.solid_mass, c.gas_mass, ts, tg);
         let h1 = enthalpy(&m, out.solid_mass, out.gas_mass, out.solid_temperature, out.gas_temperature);
@@ -474,10 +474,7 @@ fn burn_to_completion_is_positive_and_conservative() {
     // negative, mass is conserved to round-off, energy to 1e-12 relative, and the end
     // state is the adiabatic product gas: Tg = T^f + (H0/M − hg^f)/Cpg.
     let m = PBX9501;
-    let laws = ModelLaws {
-        material: &m,
-        slip: 0.0,
-    };
+    let laws = ModelLaws::paper(&m, 0.0);
     let c0 = cell(&m, P0, 700.0, 700.0, 0.05);
     let h0 = enthalpy(&m, c0.solid_mass, c0.gas_mass, 700.0, 700.0);
     let m0 = c0.solid_mass + c0.gas_mass;
@@ -528,10 +525,7 @@ fn sub_step_budget_exceeded_is_an_error() {
 fn zero_step_and_invalid_input() {
     let m = PBX9501;
     let c = cell(&m, P0, 400.0, 500.0, 0.05);
-    let laws = ModelLaws {
-        material: &m,
-        slip: 1.0,
-    };
+    let laws = ModelLaws::paper(&m, 1.0);
     let out = integrate_cell(&m, &laws, &Default::default(), &c, 0.0).unwrap();
     assert_eq!((out.solid_temperature, out.gas_temperature), (400.0, 500.0));
     assert_eq!(out.substeps, 0);
@@ -571,10 +565,7 @@ fn hot_spot_heating_at_production_step() {
     // keeps part of it: Ts stays at T_hot (to < 0.01 K), Tg lies between T_hot and the
     // no-exchange bound T_hot + dm (hs(T_hot) − hg(T0))/(Mg Cpg). One sub-step per call.
     let m = PBX9501;
-    let laws = ModelLaws {
-        material: &m,
-        slip: 0.0,
-    };
+    let laws = ModelLaws::paper(&m, 0.0);
     let (t0, t_hot, t_heat, dt) = (300.0, 600.0, 1e-4, 1e-7);
     let mut c = cell(&m, P0, t0, t0, 0.02);
     c.solid_heating = c.theta_s * m.solid_density(P0, t0) * m.cp_solid * (t_hot - t0) / t_heat;

@@ -100,7 +100,7 @@ impl Model {
                     + (self.gas.velocity_y[c] - usy_[c]).powi(2))
                 .sqrt(),
             };
-            let laws = CellLaws {
+            let laws = ModelLaws {
                 material: &m,
                 slip,
                 coupling: self.coupling[c],
