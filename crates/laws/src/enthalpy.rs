@@ -12,6 +12,14 @@ impl Material {
         self.h_formation_solid + self.cp_solid * (t - self.t_formation)
     }
 
+    /// Enthalpy of solid of total mass `mass` (kg, or kg/m) whose mass-weighted
+    /// temperature sum is `mass_temperature` = Σ m T (kg K): `Σ m hs(T)` of (10), exact for
+    /// the constant Cps, J (or J/m).
+    #[inline]
+    pub fn solid_enthalpy_of_sums(&self, mass: f64, mass_temperature: f64) -> f64 {
+        self.h_formation_solid * mass + self.cp_solid * (mass_temperature - self.t_formation * mass)
+    }
+
     /// Solid temperature from specific enthalpy, inverse of (10):
     /// `T = T^f + (hs − hs^f) / Cps`, K, `h` in J/kg.
     #[inline]
@@ -55,5 +63,14 @@ mod tests {
         let want = 298.0 + (1.4e6 + 1717.0 * 2.0) / 1507.0;
         assert!((tg - want).abs() < 1e-9);
         assert!(tg > 1200.0 && tg < 1600.0);
+    }
+
+    #[test]
+    fn enthalpy_of_sums_is_the_sum_of_enthalpies() {
+        let m = crate::PBX9501;
+        let (m1, t1, m2, t2) = (0.3, 450.0, 1.7, 900.0);
+        let direct = m1 * m.solid_enthalpy(t1) + m2 * m.solid_enthalpy(t2);
+        let sums = m.solid_enthalpy_of_sums(m1 + m2, m1 * t1 + m2 * t2);
+        assert!((sums - direct).abs() <= 1e-12 * direct.abs());
     }
 }

@@ -53,6 +53,13 @@ impl Material {
         self.eos_bg / t
     }
 
+    /// Isentropic `∂ρg/∂p` of EOS (12) with the enthalpy (10): `(1 − 1/(Bg Cpg)) ∂ρg/∂p`
+    /// (the isothermal value over γ; 0 if `Bg Cpg < 1`), kg/(m³ Pa), `t` in K.
+    #[inline]
+    pub fn gas_density_dp_adiabatic(&self, t: f64) -> f64 {
+        (1.0 - 1.0 / (self.eos_bg * self.cp_gas)).max(0.0) * self.gas_density_dp(t)
+    }
+
     /// `∂ρg/∂T` at fixed `p` of EOS (12): `−Bg·p / T²`, kg/(m³ K), `p` in Pa, `t` in K.
     #[inline]
     pub fn gas_density_dt(&self, p: f64, t: f64) -> f64 {
@@ -102,5 +109,15 @@ mod tests {
         let m = PBX9501;
         let want = 1829.984 / 1.0147;
         assert!((m.solid_density(0.0, 400.0) - want).abs() <= 1e-12 * want);
+    }
+
+    #[test]
+    fn adiabatic_density_derivative_is_the_isothermal_one_over_gamma() {
+        let m = crate::PBX9501;
+        let t = 1200.0;
+        // γ = Cp/Cv with Cv = Cp − R, R = 1/Bg for EOS (12).
+        let gamma = m.cp_gas / (m.cp_gas - 1.0 / m.eos_bg);
+        let want = m.gas_density_dp(t) / gamma;
+        assert!((m.gas_density_dp_adiabatic(t) - want).abs() <= 1e-12 * want);
     }
 }

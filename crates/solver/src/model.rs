@@ -817,8 +817,7 @@ impl Model {
         let t = self.solid.particles().totals();
         self.budgets.gas_mass = gas_mass;
         self.budgets.solid_mass = t.mass;
-        let solid_h = m.h_formation_solid * t.mass
-            + m.cp_solid * (t.mass_temperature - m.t_formation * t.mass);
+        let solid_h = m.solid_enthalpy_of_sums(t.mass, t.mass_temperature);
         self.budgets.enthalpy = solid_h + gas_h;
         self.budgets.kinetic_energy = ke + t.kinetic_energy;
     }

@@ -500,19 +500,17 @@ impl SolidPhase {
         let t_p2g = clock();
         self.particles_to_grid(grid);
         let seconds_p2g = since(t_p2g);
-        let hf = material.h_formation_solid;
-        let cp = material.cp_solid;
-        let tf = material.t_formation;
         for c in 0..grid.n_cells() {
             let m = self.burn.mass[c];
             self.sink_mass[c] = m;
-            self.sink_enthalpy[c] = hf * m + cp * (self.burn.mass_temperature[c] - tf * m);
+            self.sink_enthalpy[c] =
+                material.solid_enthalpy_of_sums(m, self.burn.mass_temperature[c]);
             self.sink_px[c] = self.burn.momentum_x[c];
             self.sink_py[c] = self.burn.momentum_y[c];
         }
         let outflow: f64 = self.out.mass.iter().sum();
         let outflow_mt: f64 = self.out.mass_temperature.iter().sum();
-        let outflow_enthalpy = hf * outflow + cp * (outflow_mt - tf * outflow);
+        let outflow_enthalpy = material.solid_enthalpy_of_sums(outflow, outflow_mt);
         Sink {
             mass: &self.sink_mass,
             enthalpy: &self.sink_enthalpy,

@@ -511,8 +511,7 @@ impl Model {
                     // can exceed the isothermal response and make this negative; the
                     // Jacobian is kept SPD with half the consistent adiabatic value
                     // (the residual stays exact, only the Newton step is affected).
-                    let floor =
-                        0.5 * (1.0 - 1.0 / (m.eos_bg * m.cp_gas)).max(0.0) * m.gas_density_dp(tg);
+                    let floor = 0.5 * m.gas_density_dp_adiabatic(tg);
                     (mg / rg, mg * drdp.max(floor) / (rg * rg))
                 } else {
                     tg_new_o[i] = tg1[i];
