@@ -205,10 +205,11 @@ fn bench_pressure(c: &mut Criterion) {
         let mut s = PressureSystem::new(n, n);
         let h = 0.0254 / n as f64;
         let dt = 0.4 * h / 2960.0;
-        for (c, d) in s.diag.iter_mut().enumerate() {
+        let (diag, ax, ay) = s.coefficients_mut();
+        for (c, d) in diag.iter_mut().enumerate() {
             *d = h * h * 0.05 / (1.29 * 50.33e6) * (1.0 + 1e-3 * (c % 7) as f64);
         }
-        for a in s.ax.iter_mut().chain(s.ay.iter_mut()) {
+        for a in ax.iter_mut().chain(ay.iter_mut()) {
             *a = dt * dt * 0.05 / 490.0;
         }
         let rhs0: Vec<f64> = (0..n * n)

@@ -89,11 +89,11 @@ pub struct PressureSystem {
     nx: usize,
     ny: usize,
     /// Diagonal `d_c` (without the face terms).
-    pub diag: Vec<f64>,
+    diag: Vec<f64>,
     /// Coefficient of each x-face (grid x-face indexing, boundary entries ignored).
-    pub ax: Vec<f64>,
+    ax: Vec<f64>,
     /// Coefficient of each y-face (grid y-face indexing, boundary entries ignored).
-    pub ay: Vec<f64>,
+    ay: Vec<f64>,
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
     values: Vec<f64>,
@@ -301,6 +301,13 @@ impl PressureSystem {
             cg_ap: vec![0.0; n],
             full_diag: vec![0.0; n],
         }
+    }
+
+    /// The coefficients to fill before [`PressureSystem::solve`]: the diagonal `d_c`
+    /// (without the face terms, one per cell), and the coefficient `a_f` of each x-face and
+    /// of each y-face (grid face indexing; the entries of boundary faces are ignored).
+    pub fn coefficients_mut(&mut self) -> (&mut [f64], &mut [f64], &mut [f64]) {
+        (&mut self.diag, &mut self.ax, &mut self.ay)
     }
 
     /// Number of unknowns.

@@ -16,6 +16,7 @@ impl Model {
         let m = self.material;
         let drag_heating = self.params.drag_heating;
         let w = &mut self.w;
+        let (sys_diag, sys_ax, sys_ay) = self.system.coefficients_mut();
         let floor = MASS_FLOOR * v;
         // Cell pressure gradient from face pressures, one row at a time on row slices
         // (a pressure side gives its pressure on the face, any other side the cell's).
@@ -222,7 +223,7 @@ impl Model {
                 dy,
                 dx,
                 cfx,
-                self.system.ax,
+                sys_ax,
                 fxg,
                 fxh,
                 fxmx,
@@ -279,7 +280,7 @@ impl Model {
                 dx,
                 dy,
                 cfy,
-                self.system.ay,
+                sys_ay,
                 fyg,
                 fyh,
                 fymx,
@@ -439,7 +440,7 @@ impl Model {
             let hg_new_o = &mut w.hg_new[row.clone()];
             let tg_new_o = &mut w.tg_new[row.clone()];
             let resid_o = &mut w.resid[row.clone()];
-            let diag = &mut self.system.diag[row];
+            let diag = &mut sys_diag[row];
             for i in 0..nx {
                 let net_g = fxg[i + 1] - fxg[i] + fyg_t[i] - fyg_b[i];
                 let net_h = fxh[i + 1] - fxh[i] + fyh_t[i] - fyh_b[i];
