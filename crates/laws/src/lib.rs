@@ -33,6 +33,7 @@ pub mod exchange;
 pub mod heat;
 mod material;
 pub mod reaction;
+pub mod special;
 
 pub use drag::DragRegime;
 pub use error::LawError;

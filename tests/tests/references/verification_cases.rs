@@ -12,6 +12,7 @@
 //!   initial mass).
 
 use ignis::run::{execute, files, load_case, RunOptions};
+use ignis_laws::special::erfc;
 use netcdf3::FileReader;
 use std::path::{Path, PathBuf};
 
@@ -19,30 +20,6 @@ fn case(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../cases/verification")
         .join(name)
-}
-
-/// Complementary error function: the Maclaurin series of erf below 2, the continued
-/// fraction beyond (both better than 1e-14 relative here).
-fn erfc(x: f64) -> f64 {
-    let sqrt_pi = std::f64::consts::PI.sqrt();
-    if x < 2.0 {
-        let (mut term, mut sum, x2) = (x, x, x * x);
-        for n in 1..200 {
-            term *= -x2 / n as f64;
-            let add = term / (2 * n + 1) as f64;
-            sum += add;
-            if add.abs() < 1e-17 * sum.abs() {
-                break;
-            }
-        }
-        1.0 - 2.0 / sqrt_pi * sum
-    } else {
-        let mut k = x;
-        for n in (1..200).rev() {
-            k = x + (n as f64 / 2.0) / k;
-        }
-        (-x * x).exp() / sqrt_pi / k
-    }
 }
 
 #[test]
