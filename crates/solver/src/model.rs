@@ -203,9 +203,57 @@ const MASS_FLOOR: f64 = 1e-14;
 /// (docs/numerics.md, time-step rules).
 pub const VANISHING_FRACTION: f64 = 1e-6;
 
+/// The face fluxes of the residual (stages 5–6), x-faces (`fx*`) then y-faces (`fy*`),
+/// grid face indexing: gas mass (kg/s per m), its enthalpy and momentum (x, y) and
+/// kinetic-energy fluxes, and the solid mass flux.
+#[derive(Debug)]
+struct FaceFluxes {
+    fxg: Vec<f64>,
+    fxh: Vec<f64>,
+    fxmx: Vec<f64>,
+    fxmy: Vec<f64>,
+    fxk: Vec<f64>,
+    fxs: Vec<f64>,
+    fyg: Vec<f64>,
+    fyh: Vec<f64>,
+    fymx: Vec<f64>,
+    fymy: Vec<f64>,
+    fyk: Vec<f64>,
+    fys: Vec<f64>,
+    /// Face-normal relative velocity `ug − us` of the last evaluation, x-faces and
+    /// y-faces (zero on walls), m/s.
+    wfx: Vec<f64>,
+    wfy: Vec<f64>,
+}
+
+/// The drag stage's result per cell (stage 4): the predicted velocities û of the gas and
+/// the solid, their mobilities β per axis, the drag conductance and the laws' Kgs.
+#[derive(Debug)]
+struct Mobilities {
+    /// Predicted velocities `û_g`, `û_s` (x, y), m/s.
+    uhgx: Vec<f64>,
+    uhgy: Vec<f64>,
+    uhsx: Vec<f64>,
+    uhsy: Vec<f64>,
+    /// Mobilities per axis: `u_k = û_k − β_k ∂p` along x and along y (equal except in
+    /// the cells whose tangential gas velocity a moving wall holds, decision A9).
+    beta_gx: Vec<f64>,
+    beta_gy: Vec<f64>,
+    beta_sx: Vec<f64>,
+    beta_sy: Vec<f64>,
+    /// Drag conductance `V θsθg Kgs` of the momentum update per cell (kg/s per m).
+    drag: Vec<f64>,
+    /// Kgs the law gave this step, times the coupling factor (for the view).
+    kgs: Vec<f64>,
+}
+
 /// Scratch for one step: allocated once, sized by the grid.
 #[derive(Debug)]
 struct Work {
+    /// Face fluxes of the residual (stages 5–6).
+    faces: FaceFluxes,
+    /// The drag stage's result (stage 4).
+    mob: Mobilities,
     // cells
     ms: Vec<f64>,
     ulx: Vec<f64>,
@@ -233,16 +281,6 @@ struct Work {
     theta_g0: Vec<f64>,
     rho_g: Vec<f64>,
     rho_s: Vec<f64>,
-    uhgx: Vec<f64>,
-    uhgy: Vec<f64>,
-    uhsx: Vec<f64>,
-    uhsy: Vec<f64>,
-    /// Mobilities per axis: `u_k = û_k − β_k ∂p` along x and along y (equal except in
-    /// the cells whose tangential gas velocity a moving wall holds, decision A9).
-    beta_gx: Vec<f64>,
-    beta_gy: Vec<f64>,
-    beta_sx: Vec<f64>,
-    beta_sy: Vec<f64>,
     /// Relative velocity the exchange laws see per cell (decision A17), m/s.
     slip: Vec<f64>,
     p: Vec<f64>,
@@ -264,33 +302,14 @@ struct Work {
     jdiag: Vec<f64>,
     // faces (x then y): mass flux (kg/s per m), enthalpy flux, momentum fluxes,
     // solid mass flux
-    fxg: Vec<f64>,
-    fxh: Vec<f64>,
-    fxmx: Vec<f64>,
-    fxmy: Vec<f64>,
-    fxk: Vec<f64>,
-    fxs: Vec<f64>,
-    fyg: Vec<f64>,
-    fyh: Vec<f64>,
-    fymx: Vec<f64>,
-    fymy: Vec<f64>,
-    fyk: Vec<f64>,
     pnx: Vec<f64>,
     pny: Vec<f64>,
     work: Vec<f64>,
     diss: Vec<f64>,
-    /// Drag conductance `V θsθg Kgs` of the momentum update per cell (kg/s per m) and
-    /// the drag heat of the step (J/m).
-    drag: Vec<f64>,
+    /// The drag heat of the step (J/m).
     dheat: Vec<f64>,
-    /// Kgs and Ke the laws gave this step, times the coupling factor (for the view).
-    kgs: Vec<f64>,
+    /// Ke the law gave this step, times the coupling factor (for the view).
     ke: Vec<f64>,
-    fys: Vec<f64>,
-    /// Face-normal relative velocity `ug − us` of the last evaluation, x-faces and
-    /// y-faces (zero on walls), m/s.
-    wfx: Vec<f64>,
-    wfy: Vec<f64>,
     // Per-step constants of the interior faces (x-faces then y-faces, grid face
     // indexing), the same expressions the face flux evaluates, hoisted out of the outer
     // iterations: mean mobilities, mean predicted velocities, the upwind densities of
@@ -316,6 +335,34 @@ impl Work {
         let fx = || vec![0.0; nxf];
         let fy = || vec![0.0; nyf];
         Self {
+            faces: FaceFluxes {
+                wfx: fx(),
+                wfy: fy(),
+                fxg: fx(),
+                fxh: fx(),
+                fxmx: fx(),
+                fxmy: fx(),
+                fxk: fx(),
+                fxs: fx(),
+                fyg: fy(),
+                fyh: fy(),
+                fymx: fy(),
+                fymy: fy(),
+                fyk: fy(),
+                fys: fy(),
+            },
+            mob: Mobilities {
+                uhgx: c(),
+                uhgy: c(),
+                uhsx: c(),
+                uhsy: c(),
+                beta_gx: c(),
+                beta_gy: c(),
+                beta_sx: c(),
+                beta_sy: c(),
+                drag: c(),
+                kgs: c(),
+            },
             ms: c(),
             ulx: c(),
             uly: c(),
@@ -342,17 +389,7 @@ impl Work {
             theta_g0: c(),
             rho_g: c(),
             rho_s: c(),
-            uhgx: c(),
-            uhgy: c(),
-            uhsx: c(),
-            uhsy: c(),
-            beta_gx: c(),
-            beta_gy: c(),
-            beta_sx: c(),
-            beta_sy: c(),
             slip: c(),
-            wfx: fx(),
-            wfy: fy(),
             p: c(),
             gpx: c(),
             gpy: c(),
@@ -370,26 +407,12 @@ impl Work {
             sqx_s: c(),
             sqy_s: c(),
             jdiag: c(),
-            fxg: fx(),
-            fxh: fx(),
-            fxmx: fx(),
-            fxmy: fx(),
-            fxk: fx(),
-            fxs: fx(),
-            fyg: fy(),
-            fyh: fy(),
-            fymx: fy(),
-            fymy: fy(),
-            fyk: fy(),
             pnx: c(),
             pny: c(),
             work: c(),
             diss: c(),
-            drag: c(),
             dheat: c(),
-            kgs: c(),
             ke: c(),
-            fys: fy(),
             xc: FaceConstants::new(nxf),
             yc: FaceConstants::new(nyf),
             out_gas: 0.0,
@@ -448,10 +471,10 @@ impl FaceConstants {
     ) {
         let (uhg_lo, uhg_hi, uhs_lo, uhs_hi, sg_lo, sg_hi, ss_lo, ss_hi) = if axis == 0 {
             (
-                w.uhgx[lo],
-                w.uhgx[hi],
-                w.uhsx[lo],
-                w.uhsx[hi],
+                w.mob.uhgx[lo],
+                w.mob.uhgx[hi],
+                w.mob.uhsx[lo],
+                w.mob.uhsx[hi],
                 w.sqx_g[lo],
                 w.sqx_g[hi],
                 w.sqx_s[lo],
@@ -459,10 +482,10 @@ impl FaceConstants {
             )
         } else {
             (
-                w.uhgy[lo],
-                w.uhgy[hi],
-                w.uhsy[lo],
-                w.uhsy[hi],
+                w.mob.uhgy[lo],
+                w.mob.uhgy[hi],
+                w.mob.uhsy[lo],
+                w.mob.uhsy[hi],
                 w.sqy_g[lo],
                 w.sqy_g[hi],
                 w.sqy_s[lo],
@@ -470,9 +493,9 @@ impl FaceConstants {
             )
         };
         let (bg, bs) = if axis == 0 {
-            (&w.beta_gx, &w.beta_sx)
+            (&w.mob.beta_gx, &w.mob.beta_sx)
         } else {
-            (&w.beta_gy, &w.beta_sy)
+            (&w.mob.beta_gy, &w.mob.beta_sy)
         };
         self.bg[f] = 0.5 * (bg[lo] + bg[hi]);
         self.bs[f] = 0.5 * (bs[lo] + bs[hi]);
@@ -735,7 +758,7 @@ impl Model {
     /// Gas mass fluxes of the last step through the x-faces and the y-faces (kg/s per
     /// m of depth, positive along +x / +y; grid face indexing).
     pub fn gas_mass_flux(&self) -> (&[f64], &[f64]) {
-        (&self.w.fxg, &self.w.fyg)
+        (&self.w.faces.fxg, &self.w.faces.fyg)
     }
 
     /// Face-normal relative velocities `ug − us` of the last step on the x-faces and the
@@ -927,7 +950,7 @@ impl Model {
         // 7. Solid: velocity increments to nodes, burn, G2P.
         let (sec_burn, sec_p2g) = self.commit_solid(dt);
         self.hold_plate_gas();
-        self.view.drag_coefficient.copy_from_slice(&self.w.kgs);
+        self.view.drag_coefficient.copy_from_slice(&self.w.mob.kgs);
         self.view
             .heat_exchange_coefficient
             .copy_from_slice(&self.w.ke);

@@ -54,17 +54,17 @@ impl Model {
                 self.gas.velocity_y[c] = w.pny[c] / mg;
                 self.gas.temperature[c] = w.tg_new[c];
             } else {
-                self.gas.velocity_x[c] = w.uhsx[c] - w.beta_sx[c] * w.gpx[c];
-                self.gas.velocity_y[c] = w.uhsy[c] - w.beta_sy[c] * w.gpy[c];
+                self.gas.velocity_x[c] = w.mob.uhsx[c] - w.mob.beta_sx[c] * w.gpx[c];
+                self.gas.velocity_y[c] = w.mob.uhsy[c] - w.mob.beta_sy[c] * w.gpy[c];
                 self.gas.temperature[c] = w.ts_new[c];
             }
             self.gas.pressure[c] = p;
             // Solid cell velocity after drag and pressure (for the nodes).
-            w.usx[c] = w.uhsx[c] - w.beta_sx[c] * w.gpx[c];
-            w.usy[c] = w.uhsy[c] - w.beta_sy[c] * w.gpy[c];
+            w.usx[c] = w.mob.uhsx[c] - w.mob.beta_sx[c] * w.gpx[c];
+            w.usy[c] = w.mob.uhsy[c] - w.mob.beta_sy[c] * w.gpy[c];
         }
-        self.face_slip_x.copy_from_slice(&w.wfx);
-        self.face_slip_y.copy_from_slice(&w.wfy);
+        self.face_slip_x.copy_from_slice(&w.faces.wfx);
+        self.face_slip_y.copy_from_slice(&w.faces.wfy);
         self.budgets.gas_outflow += dt * w.out_gas;
         self.budgets.enthalpy_outflow += dt * w.out_enthalpy;
         self.budgets.pressure_work += work_total;

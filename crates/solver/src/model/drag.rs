@@ -83,19 +83,19 @@ impl Model {
             let bg = mg.max(floor) / dt;
             let ugx = w.ugx1[c] + if mg > floor { dt * w.momx[c] / mg } else { 0.0 };
             let ugy = w.ugy1[c] + if mg > floor { dt * w.momy[c] / mg } else { 0.0 };
-            w.drag[c] = 0.0;
-            w.kgs[c] = 0.0;
+            w.mob.drag[c] = 0.0;
+            w.mob.kgs[c] = 0.0;
             if ms <= floor {
                 // No solid: the gas alone; a phantom solid velocity follows the gas.
-                w.uhgx[c] = ugx;
-                w.uhgy[c] = ugy;
+                w.mob.uhgx[c] = ugx;
+                w.mob.uhgy[c] = ugy;
                 let b = v * theta_g / bg;
-                w.beta_gx[c] = b;
-                w.beta_gy[c] = b;
-                w.uhsx[c] = ugx;
-                w.uhsy[c] = ugy;
-                w.beta_sx[c] = b;
-                w.beta_sy[c] = b;
+                w.mob.beta_gx[c] = b;
+                w.mob.beta_gy[c] = b;
+                w.mob.uhsx[c] = ugx;
+                w.mob.uhsy[c] = ugy;
+                w.mob.beta_sx[c] = b;
+                w.mob.beta_sy[c] = b;
                 continue;
             }
             let a = ms / dt;
@@ -110,39 +110,39 @@ impl Model {
                 let t_sel = m.regime_temperature(w.ts1[c], w.tg1[c]);
                 let th = theta_g.clamp(1e-12, 1.0);
                 let kgs = self.coupling[c] * m.drag_coefficient(t_sel, th, w.rho_g[c], slip);
-                w.kgs[c] = kgs;
+                w.mob.kgs[c] = kgs;
                 (v * theta_s * theta_g * kgs).min(1e30)
             } else {
                 0.0
             };
-            w.drag[c] = d;
+            w.mob.drag[c] = d;
             if fixed {
                 // A fixed bed: infinite solid inertia.
-                w.uhsx[c] = 0.0;
-                w.uhsy[c] = 0.0;
-                w.beta_sx[c] = 0.0;
-                w.beta_sy[c] = 0.0;
-                w.uhgx[c] = bg * ugx / (bg + d);
-                w.uhgy[c] = bg * ugy / (bg + d);
+                w.mob.uhsx[c] = 0.0;
+                w.mob.uhsy[c] = 0.0;
+                w.mob.beta_sx[c] = 0.0;
+                w.mob.beta_sy[c] = 0.0;
+                w.mob.uhgx[c] = bg * ugx / (bg + d);
+                w.mob.uhgy[c] = bg * ugy / (bg + d);
                 let b = v * theta_g / (bg + d);
-                w.beta_gx[c] = b;
-                w.beta_gy[c] = b;
+                w.mob.beta_gx[c] = b;
+                w.mob.beta_gy[c] = b;
                 continue;
             }
             // The 2×2 backward-Euler drag: a (us' − us) = d (ug' − us') − θs V ∂p,
             // bg (ug' − ug) = −d (ug' − us') − θg V ∂p.
             let det = a * bg + d * (a + bg);
             let (usx, usy) = (w.usx[c], w.usy[c]);
-            w.uhsx[c] = ((bg + d) * a * usx + d * bg * ugx) / det;
-            w.uhsy[c] = ((bg + d) * a * usy + d * bg * ugy) / det;
-            w.uhgx[c] = (d * a * usx + (a + d) * bg * ugx) / det;
-            w.uhgy[c] = (d * a * usy + (a + d) * bg * ugy) / det;
+            w.mob.uhsx[c] = ((bg + d) * a * usx + d * bg * ugx) / det;
+            w.mob.uhsy[c] = ((bg + d) * a * usy + d * bg * ugy) / det;
+            w.mob.uhgx[c] = (d * a * usx + (a + d) * bg * ugx) / det;
+            w.mob.uhgy[c] = (d * a * usy + (a + d) * bg * ugy) / det;
             let bs = v * ((bg + d) * theta_s + d * theta_g) / det;
             let bgm = v * (d * theta_s + (a + d) * theta_g) / det;
-            w.beta_sx[c] = bs;
-            w.beta_sy[c] = bs;
-            w.beta_gx[c] = bgm;
-            w.beta_gy[c] = bgm;
+            w.mob.beta_sx[c] = bs;
+            w.mob.beta_sy[c] = bs;
+            w.mob.beta_gx[c] = bgm;
+            w.mob.beta_gy[c] = bgm;
         }
         // A moving wall that carries the gas (decision A9): the tangential gas velocity
         // of the first cell layer is the wall's, whatever the pressure gradient and the
@@ -162,18 +162,18 @@ impl Model {
             }
             let (uhg, bgv, uhs, bsv, us) = if pc.axis == 0 {
                 (
-                    &mut w.uhgx,
-                    &mut w.beta_gx,
-                    &mut w.uhsx,
-                    &mut w.beta_sx,
+                    &mut w.mob.uhgx,
+                    &mut w.mob.beta_gx,
+                    &mut w.mob.uhsx,
+                    &mut w.mob.beta_sx,
                     w.usx[c],
                 )
             } else {
                 (
-                    &mut w.uhgy,
-                    &mut w.beta_gy,
-                    &mut w.uhsy,
-                    &mut w.beta_sy,
+                    &mut w.mob.uhgy,
+                    &mut w.mob.beta_gy,
+                    &mut w.mob.uhsy,
+                    &mut w.mob.beta_sy,
                     w.usy[c],
                 )
             };
@@ -188,7 +188,7 @@ impl Model {
                 bsv[c] = 0.0;
             } else {
                 let a = ms / dt;
-                let d = w.drag[c];
+                let d = w.mob.drag[c];
                 let theta_s = (ms / (w.rho_s[c] * v)).clamp(0.0, 1.0);
                 uhs[c] = (a * us + d * u_wall) / (a + d);
                 bsv[c] = v * theta_s / (a + d);

@@ -33,10 +33,10 @@ impl Model {
             let pb_ = (j > 0).then(|| &w.p[base - nx..base]);
             let pt_ = (j + 1 < ny).then(|| &w.p[base + nx..base + 2 * nx]);
             let (uhgx, uhgy, beta_gx, beta_gy) = (
-                &w.uhgx[row.clone()],
-                &w.uhgy[row.clone()],
-                &w.beta_gx[row.clone()],
-                &w.beta_gy[row.clone()],
+                &w.mob.uhgx[row.clone()],
+                &w.mob.uhgy[row.clone()],
+                &w.mob.beta_gx[row.clone()],
+                &w.mob.beta_gy[row.clone()],
             );
             let gpx = &mut w.gpx[row.clone()];
             let gpy = &mut w.gpy[row.clone()];
@@ -113,13 +113,13 @@ impl Model {
                     v,
                     floor,
                 );
-                w.$fg[f] = sign * o.fg;
-                w.$fh[f] = sign * o.fh;
-                w.$fmx[f] = sign * o.fmx;
-                w.$fmy[f] = sign * o.fmy;
-                w.$fk[f] = sign * o.fk;
-                w.$fs[f] = sign * o.fs;
-                w.$fw[f] = sign * o.w;
+                w.faces.$fg[f] = sign * o.fg;
+                w.faces.$fh[f] = sign * o.fh;
+                w.faces.$fmx[f] = sign * o.fmx;
+                w.faces.$fmy[f] = sign * o.fmy;
+                w.faces.$fk[f] = sign * o.fk;
+                w.faces.$fs[f] = sign * o.fs;
+                w.faces.$fw[f] = sign * o.w;
                 w.out_gas += o.fg;
                 w.out_enthalpy += o.fh;
                 if assemble {
@@ -156,13 +156,13 @@ impl Model {
                 let (uxl, uxh) = (&w.ulx[lr.clone()], &w.ulx[hr.clone()]);
                 let (uyl, uyh) = (&w.uly[lr.clone()], &w.uly[hr.clone()]);
                 let (kl, kh) = (&w.kel[lr.clone()], &w.kel[hr.clone()]);
-                let o_g = &mut w.$fg[fr.clone()];
-                let o_h = &mut w.$fh[fr.clone()];
-                let o_mx = &mut w.$fmx[fr.clone()];
-                let o_my = &mut w.$fmy[fr.clone()];
-                let o_k = &mut w.$fk[fr.clone()];
-                let o_s = &mut w.$fs[fr.clone()];
-                let o_w = &mut w.$fw[fr.clone()];
+                let o_g = &mut w.faces.$fg[fr.clone()];
+                let o_h = &mut w.faces.$fh[fr.clone()];
+                let o_mx = &mut w.faces.$fmx[fr.clone()];
+                let o_my = &mut w.faces.$fmy[fr.clone()];
+                let o_k = &mut w.faces.$fk[fr.clone()];
+                let o_s = &mut w.faces.$fs[fr.clone()];
+                let o_w = &mut w.faces.$fw[fr.clone()];
                 let coef: &mut [f64] = &mut $coef[fr];
                 let off: usize = $off;
                 for k in $range {
@@ -343,9 +343,19 @@ impl Model {
             };
             let n = side.outward_normal()[axis];
             let (uhg, uhs, beta_g, beta_s) = if axis == 0 {
-                (w.uhgx[c], w.uhsx[c], w.beta_gx[c], w.beta_sx[c])
+                (
+                    w.mob.uhgx[c],
+                    w.mob.uhsx[c],
+                    w.mob.beta_gx[c],
+                    w.mob.beta_sx[c],
+                )
             } else {
-                (w.uhgy[c], w.uhsy[c], w.beta_gy[c], w.beta_sy[c])
+                (
+                    w.mob.uhgy[c],
+                    w.mob.uhsy[c],
+                    w.mob.beta_gy[c],
+                    w.mob.beta_sy[c],
+                )
             };
             // Outward normal velocities; the boundary pressure sits on the face, half a
             // cell from the centre.
@@ -393,30 +403,30 @@ impl Model {
             let row = base..base + nx;
             let xrow = (nx + 1) * j..(nx + 1) * (j + 1);
             let (brow, trow) = (base..base + nx, base + nx..base + 2 * nx);
-            let fxg = &w.fxg[xrow.clone()];
-            let fxh = &w.fxh[xrow.clone()];
-            let fxs = &w.fxs[xrow.clone()];
-            let fxmx = &w.fxmx[xrow.clone()];
-            let fxmy = &w.fxmy[xrow.clone()];
-            let fxk = &w.fxk[xrow.clone()];
-            let (fyg_b, fyg_t) = (&w.fyg[brow.clone()], &w.fyg[trow.clone()]);
-            let (fyh_b, fyh_t) = (&w.fyh[brow.clone()], &w.fyh[trow.clone()]);
-            let (fys_b, fys_t) = (&w.fys[brow.clone()], &w.fys[trow.clone()]);
-            let (fymx_b, fymx_t) = (&w.fymx[brow.clone()], &w.fymx[trow.clone()]);
-            let (fymy_b, fymy_t) = (&w.fymy[brow.clone()], &w.fymy[trow.clone()]);
-            let (fyk_b, fyk_t) = (&w.fyk[brow.clone()], &w.fyk[trow.clone()]);
+            let fxg = &w.faces.fxg[xrow.clone()];
+            let fxh = &w.faces.fxh[xrow.clone()];
+            let fxs = &w.faces.fxs[xrow.clone()];
+            let fxmx = &w.faces.fxmx[xrow.clone()];
+            let fxmy = &w.faces.fxmy[xrow.clone()];
+            let fxk = &w.faces.fxk[xrow.clone()];
+            let (fyg_b, fyg_t) = (&w.faces.fyg[brow.clone()], &w.faces.fyg[trow.clone()]);
+            let (fyh_b, fyh_t) = (&w.faces.fyh[brow.clone()], &w.faces.fyh[trow.clone()]);
+            let (fys_b, fys_t) = (&w.faces.fys[brow.clone()], &w.faces.fys[trow.clone()]);
+            let (fymx_b, fymx_t) = (&w.faces.fymx[brow.clone()], &w.faces.fymx[trow.clone()]);
+            let (fymy_b, fymy_t) = (&w.faces.fymy[brow.clone()], &w.faces.fymy[trow.clone()]);
+            let (fyk_b, fyk_t) = (&w.faces.fyk[brow.clone()], &w.faces.fyk[trow.clone()]);
             let mg1 = &w.mg1[row.clone()];
             let ms1 = &w.ms1[row.clone()];
             let p = &w.p[row.clone()];
-            let uhgx = &w.uhgx[row.clone()];
-            let uhgy = &w.uhgy[row.clone()];
-            let beta_gx = &w.beta_gx[row.clone()];
-            let beta_gy = &w.beta_gy[row.clone()];
-            let uhsx = &w.uhsx[row.clone()];
-            let uhsy = &w.uhsy[row.clone()];
-            let beta_sx = &w.beta_sx[row.clone()];
-            let beta_sy = &w.beta_sy[row.clone()];
-            let drag = &w.drag[row.clone()];
+            let uhgx = &w.mob.uhgx[row.clone()];
+            let uhgy = &w.mob.uhgy[row.clone()];
+            let beta_gx = &w.mob.beta_gx[row.clone()];
+            let beta_gy = &w.mob.beta_gy[row.clone()];
+            let uhsx = &w.mob.uhsx[row.clone()];
+            let uhsy = &w.mob.uhsy[row.clone()];
+            let beta_sx = &w.mob.beta_sx[row.clone()];
+            let beta_sy = &w.mob.beta_sy[row.clone()];
+            let drag = &w.mob.drag[row.clone()];
             let gpx = &w.gpx[row.clone()];
             let gpy = &w.gpy[row.clone()];
             let ugx1 = &w.ugx1[row.clone()];
