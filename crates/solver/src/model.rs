@@ -247,9 +247,42 @@ struct Mobilities {
     kgs: Vec<f64>,
 }
 
+/// The exchange stage's result per cell (stage 2): the masses, temperatures and gas
+/// velocity after the exchange, reaction and heat sources, the burnt mass and its momentum,
+/// the relaxation coefficient, the rate and the source energy.
+#[derive(Debug)]
+struct ExchangeOut {
+    /// Momentum of the burnt mass, `Δm us` (x, y), kg/(m s) per m.
+    burn_px: Vec<f64>,
+    burn_py: Vec<f64>,
+    /// Solid mass after the burn, of the cell's particles (nearest cell), kg/m.
+    ms1t: Vec<f64>,
+    /// Gas mass and temperature after the exchange, kg/m and K.
+    mg1: Vec<f64>,
+    tg1: Vec<f64>,
+    /// Smooth solid mass after the burn (the pressure equation's), kg/m.
+    ms1: Vec<f64>,
+    /// Solid temperature after the exchange, K.
+    ts1: Vec<f64>,
+    /// Relaxation coefficient `Ke θs θg V` of the step's end state, W/K per m.
+    kx: Vec<f64>,
+    /// Burnt mass, kg/m, and the reaction rate R, 1/s.
+    burnt: Vec<f64>,
+    rate: Vec<f64>,
+    /// Gas velocity after the burnt mass joined the gas (x, y), m/s.
+    ugx1: Vec<f64>,
+    ugy1: Vec<f64>,
+    /// Energy of the heat sources in the step, J/m.
+    qs: Vec<f64>,
+    /// Ke the law gave this step, times the coupling factor (for the view).
+    ke: Vec<f64>,
+}
+
 /// Scratch for one step: allocated once, sized by the grid.
 #[derive(Debug)]
 struct Work {
+    /// The exchange stage's result (stage 2).
+    ex: ExchangeOut,
     /// Face fluxes of the residual (stages 5–6).
     faces: FaceFluxes,
     /// The drag stage's result (stage 4).
@@ -260,24 +293,12 @@ struct Work {
     uly: Vec<f64>,
     kel: Vec<f64>,
     hg1: Vec<f64>,
-    burn_px: Vec<f64>,
-    burn_py: Vec<f64>,
     mst: Vec<f64>,
-    ms1t: Vec<f64>,
     ts: Vec<f64>,
     usx: Vec<f64>,
     usy: Vec<f64>,
-    mg1: Vec<f64>,
-    tg1: Vec<f64>,
-    ms1: Vec<f64>,
-    ts1: Vec<f64>,
     ts_new: Vec<f64>,
-    kx: Vec<f64>,
     share_s: Vec<f64>,
-    burnt: Vec<f64>,
-    rate: Vec<f64>,
-    ugx1: Vec<f64>,
-    ugy1: Vec<f64>,
     theta_g0: Vec<f64>,
     rho_g: Vec<f64>,
     rho_s: Vec<f64>,
@@ -294,7 +315,6 @@ struct Work {
     rhs: Vec<f64>,
     momx: Vec<f64>,
     momy: Vec<f64>,
-    qs: Vec<f64>,
     sqx_g: Vec<f64>,
     sqy_g: Vec<f64>,
     sqx_s: Vec<f64>,
@@ -308,8 +328,6 @@ struct Work {
     diss: Vec<f64>,
     /// The drag heat of the step (J/m).
     dheat: Vec<f64>,
-    /// Ke the law gave this step, times the coupling factor (for the view).
-    ke: Vec<f64>,
     // Per-step constants of the interior faces (x-faces then y-faces, grid face
     // indexing), the same expressions the face flux evaluates, hoisted out of the outer
     // iterations: mean mobilities, mean predicted velocities, the upwind densities of
@@ -335,6 +353,22 @@ impl Work {
         let fx = || vec![0.0; nxf];
         let fy = || vec![0.0; nyf];
         Self {
+            ex: ExchangeOut {
+                burn_px: c(),
+                burn_py: c(),
+                ms1t: c(),
+                mg1: c(),
+                tg1: c(),
+                ms1: c(),
+                ts1: c(),
+                kx: c(),
+                burnt: c(),
+                rate: c(),
+                ugx1: c(),
+                ugy1: c(),
+                qs: c(),
+                ke: c(),
+            },
             faces: FaceFluxes {
                 wfx: fx(),
                 wfy: fy(),
@@ -368,24 +402,12 @@ impl Work {
             uly: c(),
             kel: c(),
             hg1: c(),
-            burn_px: c(),
-            burn_py: c(),
             mst: c(),
-            ms1t: c(),
             ts: c(),
             usx: c(),
             usy: c(),
-            mg1: c(),
-            tg1: c(),
-            ms1: c(),
-            ts1: c(),
             ts_new: c(),
-            kx: c(),
             share_s: c(),
-            burnt: c(),
-            rate: c(),
-            ugx1: c(),
-            ugy1: c(),
             theta_g0: c(),
             rho_g: c(),
             rho_s: c(),
@@ -401,7 +423,6 @@ impl Work {
             rhs: c(),
             momx: c(),
             momy: c(),
-            qs: c(),
             sqx_g: c(),
             sqy_g: c(),
             sqx_s: c(),
@@ -412,7 +433,6 @@ impl Work {
             work: c(),
             diss: c(),
             dheat: c(),
-            ke: c(),
             xc: FaceConstants::new(nxf),
             yc: FaceConstants::new(nyf),
             out_gas: 0.0,
@@ -501,10 +521,10 @@ impl FaceConstants {
         self.bs[f] = 0.5 * (bs[lo] + bs[hi]);
         self.ug0[f] = 0.5 * (uhg_lo + uhg_hi);
         self.us0[f] = 0.5 * (uhs_lo + uhs_hi);
-        self.qg_lo[f] = w.mg1[lo] / v + if advect2 { 0.5 * sg_lo } else { 0.0 };
-        self.qg_hi[f] = w.mg1[hi] / v - if advect2 { 0.5 * sg_hi } else { 0.0 };
-        self.qs_lo[f] = w.ms1[lo] / v + if advect2 { 0.5 * ss_lo } else { 0.0 };
-        self.qs_hi[f] = w.ms1[hi] / v - if advect2 { 0.5 * ss_hi } else { 0.0 };
+        self.qg_lo[f] = w.ex.mg1[lo] / v + if advect2 { 0.5 * sg_lo } else { 0.0 };
+        self.qg_hi[f] = w.ex.mg1[hi] / v - if advect2 { 0.5 * sg_hi } else { 0.0 };
+        self.qs_lo[f] = w.ex.ms1[lo] / v + if advect2 { 0.5 * ss_lo } else { 0.0 };
+        self.qs_hi[f] = w.ex.ms1[hi] / v - if advect2 { 0.5 * ss_hi } else { 0.0 };
         self.rg[f] = 0.5 * (w.rho_g[lo] + w.rho_g[hi]);
         self.rs[f] = 0.5 * (w.rho_s[lo] + w.rho_s[hi]);
     }
@@ -953,7 +973,7 @@ impl Model {
         self.view.drag_coefficient.copy_from_slice(&self.w.mob.kgs);
         self.view
             .heat_exchange_coefficient
-            .copy_from_slice(&self.w.ke);
+            .copy_from_slice(&self.w.ex.ke);
         lap(&mut stages.grid_to_particles, &mut clock);
         stages.grid_to_particles -= sec_burn + sec_p2g;
         stages.particle_burn += sec_burn;

@@ -70,7 +70,7 @@ impl Model {
         self.budgets.pressure_work += work_total;
         self.budgets.kinetic_dissipation += diss_total;
         self.budgets.drag_heating += dheat_total;
-        self.budgets.source_energy += w.qs.iter().sum::<f64>();
+        self.budgets.source_energy += w.ex.qs.iter().sum::<f64>();
     }
 
     /// Solid update: nodal velocity increments from the cell solution, burn, G2P.
@@ -78,7 +78,7 @@ impl Model {
     pub(super) fn commit_solid(&mut self, dt: f64) -> (f64, f64) {
         let w = &mut self.w;
         for c in 0..self.grid.n_cells() {
-            self.view.reaction_rate[c] = w.rate[c];
+            self.view.reaction_rate[c] = w.ex.rate[c];
         }
         let sink = self.solid.advance(
             &self.grid,
@@ -88,7 +88,7 @@ impl Model {
             self.time,
             &w.ms,
             &w.mst,
-            &w.burnt,
+            &w.ex.burnt,
             &w.ts,
             &w.ts_new,
             &w.usx,
@@ -104,19 +104,19 @@ impl Model {
         // that mass and energy are conserved exactly.
         let m = self.material;
         for c in 0..self.grid.n_cells() {
-            let dm = sink.mass[c] - self.w.burnt[c];
+            let dm = sink.mass[c] - self.w.ex.burnt[c];
             // The particles of the cell took the new temperature first and then lost
             // `burnt` (plus any spent particles deleted whole); the cell balance counts
             // the solid that stays at the new temperature, so the gas gets what the
             // particles actually gave up beyond `burnt` at the new temperature.
             let dh = sink.enthalpy[c]
-                - if self.w.burnt[c] > 0.0 {
-                    self.w.burnt[c] * m.solid_enthalpy(self.w.ts_new[c])
+                - if self.w.ex.burnt[c] > 0.0 {
+                    self.w.ex.burnt[c] * m.solid_enthalpy(self.w.ts_new[c])
                 } else {
                     0.0
                 };
-            let dpx = sink.momentum_x[c] - self.w.burn_px[c];
-            let dpy = sink.momentum_y[c] - self.w.burn_py[c];
+            let dpx = sink.momentum_x[c] - self.w.ex.burn_px[c];
+            let dpy = sink.momentum_y[c] - self.w.ex.burn_py[c];
             if dm != 0.0 || dh != 0.0 || dpx != 0.0 || dpy != 0.0 {
                 let mg = self.gas.mass[c];
                 let h = mg * m.gas_enthalpy(self.gas.temperature[c]) + dh;

@@ -18,17 +18,17 @@ impl Model {
         // Densities and volume fractions at the old pressure (after exchange).
         for c in 0..g.n_cells() {
             let p = self.gas.pressure[c];
-            w.rho_g[c] = m.gas_density(p, w.tg1[c]);
-            w.hg1[c] = m.gas_enthalpy(w.tg1[c]);
-            w.rho_s[c] = m.solid_density(p, w.ts1[c]);
-            w.theta_g0[c] = (w.mg1[c] / (w.rho_g[c] * v)).clamp(0.0, 1.0);
+            w.rho_g[c] = m.gas_density(p, w.ex.tg1[c]);
+            w.hg1[c] = m.gas_enthalpy(w.ex.tg1[c]);
+            w.rho_s[c] = m.solid_density(p, w.ex.ts1[c]);
+            w.theta_g0[c] = (w.ex.mg1[c] / (w.rho_g[c] * v)).clamp(0.0, 1.0);
             // The pressure work of the step heats the gas; the stiff exchange passes
             // the fraction share_s = f Cs/(Cs + Cg), f = 1 − e^{−k Δt (1/Cs + 1/Cg)},
             // to the solid (exact for frozen k: no overshoot, energy conserved).
-            let cs = w.ms1t[c] * m.cp_solid;
-            let cg = w.mg1[c] * m.cp_gas;
-            w.share_s[c] = if cs > 0.0 && cg > 0.0 && w.kx[c] > 0.0 {
-                let f = -(-w.kx[c] * dt * (1.0 / cs + 1.0 / cg)).exp_m1();
+            let cs = w.ex.ms1t[c] * m.cp_solid;
+            let cg = w.ex.mg1[c] * m.cp_gas;
+            w.share_s[c] = if cs > 0.0 && cg > 0.0 && w.ex.kx[c] > 0.0 {
+                let f = -(-w.ex.kx[c] * dt * (1.0 / cs + 1.0 / cg)).exp_m1();
                 f * cs / (cs + cg)
             } else {
                 0.0
@@ -42,7 +42,7 @@ impl Model {
             for j in 0..ny {
                 for i in 0..nx {
                     let c = g.cell(i, j);
-                    let (ux, uy) = (w.ugx1[c], w.ugy1[c]);
+                    let (ux, uy) = (w.ex.ugx1[c], w.ex.ugy1[c]);
                     let mut fx = 0.0;
                     let mut fy = 0.0;
                     let nbs = [
@@ -53,8 +53,8 @@ impl Model {
                     ];
                     for (inside, nb, geom, side) in nbs {
                         if inside {
-                            fx += mu * geom * (w.ugx1[nb] - ux);
-                            fy += mu * geom * (w.ugy1[nb] - uy);
+                            fx += mu * geom * (w.ex.ugx1[nb] - ux);
+                            fy += mu * geom * (w.ex.ugy1[nb] - uy);
                         } else if let Some((ut, phase)) =
                             self.boundaries.side(side).tangential_velocity_at(self.time)
                         {
@@ -76,13 +76,13 @@ impl Model {
         let floor = MASS_FLOOR * v;
         let fixed = self.params.solid_fixed;
         for c in 0..n {
-            let mg = w.mg1[c];
-            let ms = w.ms1[c];
+            let mg = w.ex.mg1[c];
+            let ms = w.ex.ms1[c];
             let theta_g = w.theta_g0[c];
             let theta_s = (ms / (w.rho_s[c] * v)).clamp(0.0, 1.0);
             let bg = mg.max(floor) / dt;
-            let ugx = w.ugx1[c] + if mg > floor { dt * w.momx[c] / mg } else { 0.0 };
-            let ugy = w.ugy1[c] + if mg > floor { dt * w.momy[c] / mg } else { 0.0 };
+            let ugx = w.ex.ugx1[c] + if mg > floor { dt * w.momx[c] / mg } else { 0.0 };
+            let ugy = w.ex.ugy1[c] + if mg > floor { dt * w.momy[c] / mg } else { 0.0 };
             w.mob.drag[c] = 0.0;
             w.mob.kgs[c] = 0.0;
             if ms <= floor {
@@ -107,7 +107,7 @@ impl Model {
                 }
             };
             let d = if mg > floor {
-                let t_sel = m.regime_temperature(w.ts1[c], w.tg1[c]);
+                let t_sel = m.regime_temperature(w.ex.ts1[c], w.ex.tg1[c]);
                 let th = theta_g.clamp(1e-12, 1.0);
                 let kgs = self.coupling[c] * m.drag_coefficient(t_sel, th, w.rho_g[c], slip);
                 w.mob.kgs[c] = kgs;
@@ -157,7 +157,7 @@ impl Model {
                 continue;
             };
             let c = pc.cell;
-            if !phase.includes_gas() || w.mg1[c] <= floor {
+            if !phase.includes_gas() || w.ex.mg1[c] <= floor {
                 continue;
             }
             let (uhg, bgv, uhs, bsv, us) = if pc.axis == 0 {
@@ -179,7 +179,7 @@ impl Model {
             };
             uhg[c] = u_wall;
             bgv[c] = 0.0;
-            let ms = w.ms1[c];
+            let ms = w.ex.ms1[c];
             if ms <= floor {
                 uhs[c] = u_wall;
                 bsv[c] = 0.0;
@@ -204,14 +204,22 @@ impl Model {
                 for i in 0..nx {
                     let c = g.cell(i, j);
                     if i > 0 && i + 1 < nx {
-                        w.sqx_g[c] = van_leer(w.mg1[c] - w.mg1[c - 1], w.mg1[c + 1] - w.mg1[c]) / v;
-                        w.sqx_s[c] = van_leer(w.ms1[c] - w.ms1[c - 1], w.ms1[c + 1] - w.ms1[c]) / v;
+                        w.sqx_g[c] =
+                            van_leer(w.ex.mg1[c] - w.ex.mg1[c - 1], w.ex.mg1[c + 1] - w.ex.mg1[c])
+                                / v;
+                        w.sqx_s[c] =
+                            van_leer(w.ex.ms1[c] - w.ex.ms1[c - 1], w.ex.ms1[c + 1] - w.ex.ms1[c])
+                                / v;
                     }
                     if j > 0 && j + 1 < ny {
-                        w.sqy_g[c] =
-                            van_leer(w.mg1[c] - w.mg1[c - nx], w.mg1[c + nx] - w.mg1[c]) / v;
-                        w.sqy_s[c] =
-                            van_leer(w.ms1[c] - w.ms1[c - nx], w.ms1[c + nx] - w.ms1[c]) / v;
+                        w.sqy_g[c] = van_leer(
+                            w.ex.mg1[c] - w.ex.mg1[c - nx],
+                            w.ex.mg1[c + nx] - w.ex.mg1[c],
+                        ) / v;
+                        w.sqy_s[c] = van_leer(
+                            w.ex.ms1[c] - w.ex.ms1[c - nx],
+                            w.ex.ms1[c + nx] - w.ex.ms1[c],
+                        ) / v;
                     }
                 }
             }

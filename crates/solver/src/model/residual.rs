@@ -368,16 +368,20 @@ impl Model {
             let held = b.solid_held(side);
             let us = if held { 0.0 } else { n * uhs - beta_s * dpn };
             let (qg, hg) = if ug >= 0.0 {
-                (w.mg1[c] / v, w.hg1[c])
+                (w.ex.mg1[c] / v, w.hg1[c])
             } else {
                 // Inflow takes the boundary state at the cell's gas fraction.
-                let theta = if w.mg1[c] > floor { w.theta_g0[c] } else { 1.0 };
+                let theta = if w.ex.mg1[c] > floor {
+                    w.theta_g0[c]
+                } else {
+                    1.0
+                };
                 (
                     theta * m.gas_density(pressure, temperature),
                     m.gas_enthalpy(temperature),
                 )
             };
-            let qs = if us >= 0.0 { w.ms1[c] / v } else { 0.0 };
+            let qs = if us >= 0.0 { w.ex.ms1[c] / v } else { 0.0 };
             let fg = area * ug * qg;
             let fs = area * us * qs;
             let solid_coef = if held { 0.0 } else { beta_s * qs / w.rho_s[c] };
@@ -415,8 +419,8 @@ impl Model {
             let (fymx_b, fymx_t) = (&w.faces.fymx[brow.clone()], &w.faces.fymx[trow.clone()]);
             let (fymy_b, fymy_t) = (&w.faces.fymy[brow.clone()], &w.faces.fymy[trow.clone()]);
             let (fyk_b, fyk_t) = (&w.faces.fyk[brow.clone()], &w.faces.fyk[trow.clone()]);
-            let mg1 = &w.mg1[row.clone()];
-            let ms1 = &w.ms1[row.clone()];
+            let mg1 = &w.ex.mg1[row.clone()];
+            let ms1 = &w.ex.ms1[row.clone()];
             let p = &w.p[row.clone()];
             let uhgx = &w.mob.uhgx[row.clone()];
             let uhgy = &w.mob.uhgy[row.clone()];
@@ -429,14 +433,14 @@ impl Model {
             let drag = &w.mob.drag[row.clone()];
             let gpx = &w.gpx[row.clone()];
             let gpy = &w.gpy[row.clone()];
-            let ugx1 = &w.ugx1[row.clone()];
-            let ugy1 = &w.ugy1[row.clone()];
+            let ugx1 = &w.ex.ugx1[row.clone()];
+            let ugy1 = &w.ex.ugy1[row.clone()];
             let theta_g0 = &w.theta_g0[row.clone()];
             let hg1 = &w.hg1[row.clone()];
             let share_s = &w.share_s[row.clone()];
-            let ts1 = &w.ts1[row.clone()];
-            let ms1t = &w.ms1t[row.clone()];
-            let tg1 = &w.tg1[row.clone()];
+            let ts1 = &w.ex.ts1[row.clone()];
+            let ms1t = &w.ex.ms1t[row.clone()];
+            let tg1 = &w.ex.tg1[row.clone()];
             let jdiag = &w.jdiag[row.clone()];
             let p0s = &self.gas.pressure[row.clone()];
             let pnx_o = &mut w.pnx[row.clone()];

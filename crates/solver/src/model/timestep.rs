@@ -24,8 +24,8 @@ impl Model {
         let w = &mut self.w;
         let mut burn = 0.0f64;
         for c in 0..g.n_cells() {
-            if w.mst[c] > 0.0 && w.burnt[c] / w.mst[c] > burn {
-                burn = w.burnt[c] / w.mst[c];
+            if w.mst[c] > 0.0 && w.ex.burnt[c] / w.mst[c] > burn {
+                burn = w.ex.burnt[c] / w.mst[c];
                 w.burn_cell = c;
             }
         }
