@@ -132,29 +132,38 @@ fn bench_step(c: &mut Criterion) {
     g.sample_size(10);
     for n in [21usize, 84, 336] {
         let (m, dt) = model(n, Params::default());
-        let checkpoint = m.checkpoint();
-        let restart = || {
-            let (grid, b) = setup(n);
-            Model::from_checkpoint(grid, b, PBX9501, Params::default(), checkpoint.clone()).unwrap()
-        };
-        g.bench_with_input(
-            BenchmarkId::from_parameter(format!("{n}x{n}, {STEPS_PER_SAMPLE} steps")),
-            &n,
-            |b, _| {
-                b.iter_batched(
-                    restart,
-                    |mut m| {
-                        for _ in 0..STEPS_PER_SAMPLE {
-                            m.step(dt).unwrap();
-                        }
-                        m
-                    },
-                    BatchSize::PerIteration,
-                )
-            },
-        );
+        let name = format!("{n}x{n}, {STEPS_PER_SAMPLE} steps");
+        bench_steps(&mut g, &name, n, Params::default(), &m.checkpoint(), dt);
     }
     g.finish();
+}
+
+/// Times `STEPS_PER_SAMPLE` steps of `dt` with `params`, every sample restarted from
+/// `checkpoint` on the `n × n` box.
+fn bench_steps(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    n: usize,
+    params: Params,
+    checkpoint: &ignis_solver::Checkpoint,
+    dt: f64,
+) {
+    let restart = || {
+        let (grid, b) = setup(n);
+        Model::from_checkpoint(grid, b, PBX9501, params, checkpoint.clone()).unwrap()
+    };
+    g.bench_with_input(BenchmarkId::from_parameter(name), &n, |b, _| {
+        b.iter_batched(
+            restart,
+            |mut m| {
+                for _ in 0..STEPS_PER_SAMPLE {
+                    m.step(dt).unwrap();
+                }
+                m
+            },
+            BatchSize::PerIteration,
+        )
+    });
 }
 
 /// The implicit solid stress (`SolidStress::Implicit`) on the same box: at the explicit
@@ -170,28 +179,8 @@ fn bench_step_implicit(c: &mut Criterion) {
         let (m, dt) = model(n, Params::default());
         let checkpoint = m.checkpoint();
         for factor in [1.0, 5.0] {
-            let restart = || {
-                let (grid, b) = setup(n);
-                Model::from_checkpoint(grid, b, PBX9501, params, checkpoint.clone()).unwrap()
-            };
-            g.bench_with_input(
-                BenchmarkId::from_parameter(format!(
-                    "{n}x{n}, {STEPS_PER_SAMPLE} steps of {factor} x the explicit dt"
-                )),
-                &n,
-                |b, _| {
-                    b.iter_batched(
-                        restart,
-                        |mut m| {
-                            for _ in 0..STEPS_PER_SAMPLE {
-                                m.step(factor * dt).unwrap();
-                            }
-                            m
-                        },
-                        BatchSize::PerIteration,
-                    )
-                },
-            );
+            let name = format!("{n}x{n}, {STEPS_PER_SAMPLE} steps of {factor} x the explicit dt");
+            bench_steps(&mut g, &name, n, params, &checkpoint, factor * dt);
         }
     }
     g.finish();
