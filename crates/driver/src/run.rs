@@ -1303,6 +1303,38 @@ fn run_loop(
             }
         };
         st.dt_next = info.dt_next;
+        if tracing::enabled!(tracing::Level::TRACE) {
+            // One line per step at `RUST_LOG=ignis=trace`: Δt, its limit and the state of
+            // the cell that set it (what collapses Δt in a failing run).
+            let state = info.limit_cell.map(|c| {
+                let (gas, cells) = (model.gas(), model.cells());
+                format!(
+                    "({}, {}): p {:.4e} θg {:.3e} Mg {:.3e} Tg {:.1} ug ({:.1}, {:.1}) Ms {:.3e} Ts {:.1} us ({:.2}, {:.2})",
+                    c % model.grid().nx(),
+                    c / model.grid().nx(),
+                    gas.pressure[c],
+                    cells.theta_g[c],
+                    gas.mass[c],
+                    gas.temperature[c],
+                    gas.velocity_x[c],
+                    gas.velocity_y[c],
+                    cells.solid_mass[c],
+                    cells.temperature_solid[c],
+                    cells.velocity_solid_x[c],
+                    cells.velocity_solid_y[c],
+                )
+            });
+            tracing::trace!(
+                "step {} t {:e} dt {:e} next {:e} limit {:?} outer {} {}",
+                model.steps(),
+                model.time(),
+                info.dt,
+                info.dt_next,
+                info.limit,
+                info.outer_iterations,
+                state.unwrap_or_default()
+            );
+        }
         let stalled = if info.dt_next.is_nan() || info.dt_next < case.numerics.min_dt {
             let nx = model.grid().nx();
             let at = info
