@@ -13,8 +13,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::exchange::{integrate_cell, ExchangeInput, ExchangeLaws, LocalState, ModelLaws};
 use crate::params::{
-    Advection, DtLimit, ExchangeSlip, Params, Quantity, ReactionModel, SetupError, StageSeconds,
-    StepError, StepInfo,
+    Advection, DtLimit, ExchangeSlip, Params, Quantity, ReactionModel, SetupError,
+    SolidPressureGradient, StageSeconds, StepError, StepInfo,
 };
 use crate::pressure::PressureSystem;
 use crate::solid::SolidPhase;
@@ -297,6 +297,10 @@ struct Work {
     ts: Vec<f64>,
     usx: Vec<f64>,
     usy: Vec<f64>,
+    /// The pressure's part of the solid's nodal velocity increment
+    /// ([`SolidPressureGradient::Faces`]), per node.
+    node_dpx: Vec<f64>,
+    node_dpy: Vec<f64>,
     ts_new: Vec<f64>,
     share_s: Vec<f64>,
     theta_g0: Vec<f64>,
@@ -406,6 +410,8 @@ impl Work {
             ts: c(),
             usx: c(),
             usy: c(),
+            node_dpx: vec![0.0; grid.n_nodes()],
+            node_dpy: vec![0.0; grid.n_nodes()],
             ts_new: c(),
             share_s: c(),
             theta_g0: c(),

@@ -69,6 +69,23 @@ pub enum SolidStress {
     Implicit,
 }
 
+/// How the pressure gradient reaches the solid's nodes (docs/numerics.md, stage 8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolidPressureGradient {
+    /// Each node takes, per axis, the mean of the two-point pressure differences
+    /// `−β_f,s (p_R − p_L)/d` of the faces on the grid line through it — the differences
+    /// that move the solid in the face fluxes of the pressure equation — so that the
+    /// particles move the way the pressure equation predicted.
+    Faces,
+    /// The cell-centred gradient `−β_s ∇p_c` of the cells' solid velocities, shared to the
+    /// nodes (a stencil two cells wide per axis, blind to a pressure that alternates
+    /// along a row: the solid the face fluxes move out of such a cell stays in it).
+    /// Default.
+    #[default]
+    Cells,
+}
+
 /// Numerical parameters of [`crate::Model`]. A RON case names only the fields it
 /// changes (`#[serde(default)]`); unknown fields are errors.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -117,6 +134,9 @@ pub struct Params {
     /// How the solid's stress enters the momentum update. Default
     /// [`SolidStress::Explicit`].
     pub solid_stress: SolidStress,
+    /// How the pressure gradient reaches the solid's nodes. Default
+    /// [`SolidPressureGradient::Cells`].
+    pub solid_pressure_gradient: SolidPressureGradient,
     /// Relative residual tolerance of the conjugate gradient of the implicit solid
     /// momentum (`‖r‖ ≤ tol ‖b‖`), dimensionless. Default 1e-10.
     pub solid_tolerance: f64,
@@ -184,6 +204,7 @@ impl Default for Params {
             solid_fixed: false,
             heat_exchange: true,
             solid_stress: SolidStress::Explicit,
+            solid_pressure_gradient: SolidPressureGradient::Cells,
             solid_tolerance: 1e-10,
             solid_max_iterations: 2000,
             cfl_elastic: 0.4,

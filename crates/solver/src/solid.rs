@@ -346,8 +346,9 @@ impl SolidPhase {
     }
 
     /// Applies the cell solution to the particles: nodal velocity and temperature
-    /// increments (the transpose of the node → cell sharing), wall conditions, burn,
-    /// G2P (19), volumes from the EOS, and the P2G for the next step.
+    /// increments (the transpose of the node → cell sharing of `usx_new − us*`, plus
+    /// `node_pressure` per node when given), wall conditions, burn, G2P (19), volumes
+    /// from the EOS, and the P2G for the next step.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn advance(
         &mut self,
@@ -363,6 +364,7 @@ impl SolidPhase {
         ts_new: &[f64],
         usx_new: &[f64],
         usy_new: &[f64],
+        node_pressure: Option<(&[f64], &[f64])>,
         pressure: &[f64],
         fixed: bool,
         smooth_exchange: bool,
@@ -405,6 +407,10 @@ impl SolidPhase {
                         duy += w * (usy_new[c] - self.cvy[c]);
                     }
                 }
+            }
+            if let Some((px, py)) = node_pressure {
+                dux += px[n];
+                duy += py[n];
             }
             if fixed {
                 self.fvx[n] = 0.0;

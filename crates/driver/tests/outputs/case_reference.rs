@@ -20,6 +20,7 @@ const ENUMS: &[&str] = &[
     "ReactionModel",
     "ExchangeSlip",
     "SolidStress",
+    "SolidPressureGradient",
     "RegimeTemperature",
     "PhiNormalization",
     "VerdictBasis",
@@ -53,6 +54,9 @@ fn trace_enums(tracer: &mut Tracer) {
         .unwrap();
     tracer
         .trace_simple_type::<ignis_solver::SolidStress>()
+        .unwrap();
+    tracer
+        .trace_simple_type::<ignis_solver::SolidPressureGradient>()
         .unwrap();
     tracer
         .trace_simple_type::<ignis_laws::RegimeTemperature>()

@@ -59,9 +59,13 @@ impl Model {
                 self.gas.temperature[c] = w.ts_new[c];
             }
             self.gas.pressure[c] = p;
-            // Solid cell velocity after drag and pressure (for the nodes).
-            w.usx[c] = w.mob.uhsx[c] - w.mob.beta_sx[c] * w.gpx[c];
-            w.usy[c] = w.mob.uhsy[c] - w.mob.beta_sy[c] * w.gpy[c];
+            // Solid cell velocity for the nodes: after drag, and with
+            // `SolidPressureGradient::Cells` after the pressure too.
+            let cells = self.params.solid_pressure_gradient == SolidPressureGradient::Cells;
+            let gx = if cells { w.gpx[c] } else { 0.0 };
+            let gy = if cells { w.gpy[c] } else { 0.0 };
+            w.usx[c] = w.mob.uhsx[c] - w.mob.beta_sx[c] * gx;
+            w.usy[c] = w.mob.uhsy[c] - w.mob.beta_sy[c] * gy;
         }
         self.face_slip_x.copy_from_slice(&w.faces.wfx);
         self.face_slip_y.copy_from_slice(&w.faces.wfy);
@@ -71,6 +75,77 @@ impl Model {
         self.budgets.kinetic_dissipation += diss_total;
         self.budgets.drag_heating += dheat_total;
         self.budgets.source_energy += w.ex.qs.iter().sum::<f64>();
+        if self.params.solid_pressure_gradient == SolidPressureGradient::Faces {
+            self.solid_node_pressure_increments();
+        }
+    }
+
+    /// The pressure's part of the solid's nodal velocity increment with
+    /// [`SolidPressureGradient::Faces`]: per axis, the mean over the faces on the grid
+    /// line through the node (two inside, one at the domain's edge) of the face term
+    /// `−β_f,s (p_R − p_L)/d` of the solid face velocity of stage 5. A boundary face takes
+    /// the term of `boundary_face` (the side's pressure half a cell from the centre) on a
+    /// pressure side the solid may leave, and nothing on a wall or confining side, where
+    /// the node's normal velocity is held anyway (`solid::solid_node_conditions`).
+    fn solid_node_pressure_increments(&mut self) {
+        let g = self.grid;
+        let (nx, ny) = (g.nx(), g.ny());
+        let (dx, dy) = (g.dx(), g.dy());
+        let w = &mut self.w;
+        let b = &self.boundaries;
+        let open = |side: Side| match *b.side(side) {
+            BoundaryCondition::Pressure { pressure, .. } if !b.solid_held(side) => Some(pressure),
+            _ => None,
+        };
+        let (left, right, bottom, top) = (
+            open(Side::Left),
+            open(Side::Right),
+            open(Side::Bottom),
+            open(Side::Top),
+        );
+        let (p, mob, xc, yc) = (&w.p, &w.mob, &w.xc, &w.yc);
+        // x-face (i, j), between cells (i − 1, j) and (i, j).
+        let x_term = |i: usize, j: usize| -> f64 {
+            if i == 0 {
+                let c = g.cell(0, j);
+                left.map_or(0.0, |pb| -mob.beta_sx[c] * (p[c] - pb) / (0.5 * dx))
+            } else if i == nx {
+                let c = g.cell(nx - 1, j);
+                right.map_or(0.0, |pb| -mob.beta_sx[c] * (pb - p[c]) / (0.5 * dx))
+            } else {
+                -xc.bs[g.xface(i, j)] * (p[g.cell(i, j)] - p[g.cell(i - 1, j)]) / dx
+            }
+        };
+        // y-face (i, j), between cells (i, j − 1) and (i, j).
+        let y_term = |i: usize, j: usize| -> f64 {
+            if j == 0 {
+                let c = g.cell(i, 0);
+                bottom.map_or(0.0, |pb| -mob.beta_sy[c] * (p[c] - pb) / (0.5 * dy))
+            } else if j == ny {
+                let c = g.cell(i, ny - 1);
+                top.map_or(0.0, |pb| -mob.beta_sy[c] * (pb - p[c]) / (0.5 * dy))
+            } else {
+                -yc.bs[g.yface(i, j)] * (p[g.cell(i, j)] - p[g.cell(i, j - 1)]) / dy
+            }
+        };
+        let mean = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => 0.5 * (a + b),
+            (Some(v), None) | (None, Some(v)) => v,
+            (None, None) => 0.0,
+        };
+        for j in 0..=ny {
+            for i in 0..=nx {
+                let n = g.node(i, j);
+                // The faces on the line x = i·Δx ending at the node: rows j − 1 and j.
+                let below = (j > 0).then(|| x_term(i, j - 1));
+                let above = (j < ny).then(|| x_term(i, j));
+                w.node_dpx[n] = mean(below, above);
+                // The faces on the line y = j·Δy: columns i − 1 and i.
+                let west = (i > 0).then(|| y_term(i - 1, j));
+                let east = (i < nx).then(|| y_term(i, j));
+                w.node_dpy[n] = mean(west, east);
+            }
+        }
     }
 
     /// Solid update: nodal velocity increments from the cell solution, burn, G2P.
@@ -93,6 +168,8 @@ impl Model {
             &w.ts_new,
             &w.usx,
             &w.usy,
+            (self.params.solid_pressure_gradient == SolidPressureGradient::Faces)
+                .then_some((&w.node_dpx[..], &w.node_dpy[..])),
             &self.gas.pressure,
             self.params.solid_fixed,
             self.params.smooth_solid_exchange,

@@ -85,7 +85,13 @@ impl Model {
             let ugy = w.ex.ugy1[c] + if mg > floor { dt * w.momy[c] / mg } else { 0.0 };
             w.mob.drag[c] = 0.0;
             w.mob.kgs[c] = 0.0;
-            if ms <= floor {
+            // A vanishing solid (θs below VANISHING_FRACTION: the tail of the shape
+            // functions of particles in the neighbouring cells, or the last of a burnt
+            // particle) counts as none. Its cell velocity comes from nodes of almost no
+            // mass, whose stress accelerations f_n/m_n are unbounded; in the drag, the
+            // drag heating and the face velocities it would act as a real solid moving at
+            // that speed (seen: 1e9 m/s, heating a gas cell to 1e6 K in the violent phase).
+            if ms <= floor || theta_s < VANISHING_FRACTION {
                 // No solid: the gas alone; a phantom solid velocity follows the gas.
                 w.mob.uhgx[c] = ugx;
                 w.mob.uhgy[c] = ugy;
