@@ -5,7 +5,7 @@
 //! `hotspot-2pct` at 1140 K to 0.2 ms, at the default Δt and with every Δt limit at a
 //! quarter (`time_step_factor = 0.25`); the gas temperature of the hot cell (10, 10) at the
 //! end. Measured: `faces` 2041.5 K and 2016.9 K (1.2 %), `cells` 2533.2 K and 2063.9 K
-//! (20.4 %). Asserted: `faces` within 2.5 %, and `cells` at least five times as far apart
+//! (22.7 %, relative to the quarter-Δt value). Asserted: `faces` within 2.5 %, and `cells` at least five times as far apart
 //! (the contrast that makes the test fail if the option stops changing the particles'
 //! motion).
 

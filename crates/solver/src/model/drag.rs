@@ -91,7 +91,8 @@ impl Model {
             // mass, whose stress accelerations f_n/m_n are unbounded; in the drag, the
             // drag heating and the face velocities it would act as a real solid moving at
             // that speed (seen: 1e9 m/s, heating a gas cell to 1e6 K in the violent phase).
-            if ms <= floor || theta_s < VANISHING_FRACTION {
+            // (A fixed bed keeps its solid at rest whatever its amount, below.)
+            if ms <= floor || (!fixed && theta_s < VANISHING_FRACTION) {
                 // No solid: the gas alone; a phantom solid velocity follows the gas.
                 w.mob.uhgx[c] = ugx;
                 w.mob.uhgy[c] = ugy;
@@ -186,7 +187,9 @@ impl Model {
             uhg[c] = u_wall;
             bgv[c] = 0.0;
             let ms = w.ex.ms1[c];
-            if ms <= floor {
+            let theta_s = (ms / (w.rho_s[c] * v)).clamp(0.0, 1.0);
+            if ms <= floor || (!fixed && theta_s < VANISHING_FRACTION) {
+                // No solid, or a vanishing one (as in the drag above): it follows the gas.
                 uhs[c] = u_wall;
                 bsv[c] = 0.0;
             } else if fixed {
@@ -195,7 +198,6 @@ impl Model {
             } else {
                 let a = ms / dt;
                 let d = w.mob.drag[c];
-                let theta_s = (ms / (w.rho_s[c] * v)).clamp(0.0, 1.0);
                 uhs[c] = (a * us + d * u_wall) / (a + d);
                 bsv[c] = v * theta_s / (a + d);
             }
