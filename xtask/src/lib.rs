@@ -5,6 +5,7 @@ pub mod bisect;
 pub mod cache;
 pub mod plots;
 pub mod report;
+pub mod robustness;
 pub mod study;
 pub mod sweep;
 pub mod tasks;

@@ -197,6 +197,35 @@ enum Command {
         #[arg(long)]
         no_criterion: bool,
     },
+    /// A seeded random set of runs through the violent phase (past GO): one line per run
+    /// (verdict, how it ended, mass and energy balance, smallest Δt), then a summary.
+    Robustness {
+        /// Number of runs.
+        #[arg(long, default_value_t = 40)]
+        runs: usize,
+        /// Seed of the random draws (the same seed gives the same runs).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Lowest hot-spot temperature drawn, K.
+        #[arg(long, default_value_t = 700.0)]
+        t_min: f64,
+        /// Highest hot-spot temperature drawn, K.
+        #[arg(long, default_value_t = 1800.0)]
+        t_max: f64,
+        /// End time of every run, s.
+        #[arg(long, default_value_t = 0.01)]
+        end_time: f64,
+        /// Runs in parallel (default: the number of cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Override a case field for every run, after the drawn ones (repeatable), e.g.
+        /// `--set numerics.solver.solid_pressure_gradient=faces`.
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        sets: Vec<String>,
+        /// Where to write the JSON report (default: target/xtask/reports/robustness-SEED.json).
+        #[arg(long)]
+        report: Option<PathBuf>,
+    },
 }
 
 fn main() {
@@ -386,5 +415,39 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Gather { dir } => tasks::gather(&dir),
         Command::Bench { no_criterion } => tasks::bench(!no_criterion),
+        Command::Robustness {
+            runs,
+            seed,
+            t_min,
+            t_max,
+            end_time,
+            jobs,
+            sets,
+            report,
+        } => {
+            let settings = xtask::robustness::RobustnessSettings {
+                runs,
+                seed,
+                t_min,
+                t_max,
+                end_time,
+                jobs: jobs.unwrap_or_else(|| {
+                    std::thread::available_parallelism()
+                        .map(|n| n.get())
+                        .unwrap_or(1)
+                }),
+                overrides: sets,
+            };
+            if !(t_min > 0.0 && t_max > t_min && end_time > 0.0 && runs > 0) {
+                bail!("need runs > 0, end_time > 0 and 0 < t_min < t_max");
+            }
+            let root = study::repo_root();
+            let done = xtask::robustness::study(&root, &settings)?;
+            let path = report.unwrap_or_else(|| xtask::robustness::default_report(&root, seed));
+            xtask::robustness::write_report(&path, &done)?;
+            println!("report: {}", path.display());
+            println!("{}", xtask::robustness::summary_text(&done));
+            Ok(())
+        }
     }
 }

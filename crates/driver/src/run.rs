@@ -309,6 +309,8 @@ pub struct RunOutcome {
     pub already_finished: bool,
     /// The run's history, thinned (see [`RunTrace`]); kept also without an output directory.
     pub trace: RunTrace,
+    /// Energy balance and smallest Δt ([`RunBalance::UNKNOWN`] when `already_finished`).
+    pub balance: RunBalance,
 }
 
 /// A thinned time history of a run, for plotting many runs together (e.g. every run of a
@@ -366,6 +368,9 @@ pub enum RunError {
     Numerical {
         /// The summary of the state reached, with `failure` set.
         summary: Box<Summary>,
+        /// Energy balance and smallest Δt of the state reached ([`RunBalance::UNKNOWN`] for
+        /// a failed run found already finished on `--resume`).
+        balance: RunBalance,
     },
     /// Writing output failed (exit 1).
     #[error("output: {0}")]
@@ -550,6 +555,48 @@ struct LoopState {
     gas0: f64,
     /// Wall time spent before this process, s.
     wall_before: f64,
+    /// Smallest accepted Δt so far, s (∞ before the first step; absent from checkpoints
+    /// written before it was kept, which then start from ∞).
+    #[serde(default = "infinity")]
+    min_dt: f64,
+}
+
+fn infinity() -> f64 {
+    f64::INFINITY
+}
+
+/// The energy balance and the smallest time step of a run (for robustness studies; not in
+/// `summary.json`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunBalance {
+    /// The solver's energy imbalance at the end, J/m: enthalpy now − initial − pressure work
+    /// − heat sources − dissipated kinetic energy − drag heating + enthalpy that left
+    /// ([`ignis_solver::Budgets::energy_imbalance`]).
+    pub energy_imbalance_j_per_m: f64,
+    /// Heat released by the reaction, J/m: the burnt mass (initial solid − solid now − solid
+    /// that left) times `h_formation_solid − h_formation_gas`.
+    pub heat_released_j_per_m: f64,
+    /// Smallest accepted Δt, s (∞ for a run of no step).
+    pub min_dt_s: f64,
+}
+
+impl RunBalance {
+    /// NaN everywhere: a run whose model was not at hand (an already finished run).
+    pub const UNKNOWN: RunBalance = RunBalance {
+        energy_imbalance_j_per_m: f64::NAN,
+        heat_released_j_per_m: f64::NAN,
+        min_dt_s: f64::NAN,
+    };
+
+    fn of(model: &Model, material: &ignis_laws::Material, st: &LoopState) -> Self {
+        let b = model.budgets();
+        let burnt = st.solid0 - b.solid_mass - b.solid_outflow;
+        RunBalance {
+            energy_imbalance_j_per_m: b.energy_imbalance(),
+            heat_released_j_per_m: burnt * (material.h_formation_solid - material.h_formation_gas),
+            min_dt_s: st.min_dt,
+        }
+    }
 }
 
 #[derive(Debug, Serialize, Deserialize)]
@@ -973,6 +1020,7 @@ pub fn resume(
             );
             return Err(RunError::Numerical {
                 summary: Box::new(summary),
+                balance: RunBalance::UNKNOWN,
             });
         }
         return Ok(RunOutcome {
@@ -981,6 +1029,7 @@ pub fn resume(
             resumed_from: None,
             already_finished: true,
             trace: RunTrace::default(),
+            balance: RunBalance::UNKNOWN,
         });
     }
 
@@ -1176,6 +1225,7 @@ fn run_loop(
                 solid0: b.solid_mass,
                 gas0: b.gas_mass,
                 wall_before: 0.0,
+                min_dt: f64::INFINITY,
             };
             (fresh, st)
         }
@@ -1303,6 +1353,7 @@ fn run_loop(
             }
         };
         st.dt_next = info.dt_next;
+        st.min_dt = st.min_dt.min(info.dt);
         if tracing::enabled!(tracing::Level::TRACE) {
             // One line per step at `RUST_LOG=ignis=trace`: Δt, its limit and the state of
             // the cell that set it (what collapses Δt in a failing run).
@@ -1474,6 +1525,7 @@ fn run_loop(
         resumed_from,
         already_finished: false,
         trace,
+        balance: RunBalance::of(&model, &case.material, &st),
     })
 }
 
@@ -1831,6 +1883,7 @@ fn finish_failure(
     }
     RunError::Numerical {
         summary: Box::new(summary),
+        balance: RunBalance::of(model, &loaded.case.material, st),
     }
 }
 
