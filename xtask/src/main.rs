@@ -42,11 +42,7 @@ struct StudyArgs {
 
 impl StudyArgs {
     fn jobs(&self) -> usize {
-        self.jobs.unwrap_or_else(|| {
-            std::thread::available_parallelism()
-                .map(|n| n.get())
-                .unwrap_or(1)
-        })
+        self.jobs.unwrap_or_else(study::cores)
     }
     fn settings(&self, lo: Option<f64>, hi: Option<f64>, verbose: bool) -> StudySettings {
         StudySettings {
@@ -425,22 +421,18 @@ fn run(cli: Cli) -> Result<()> {
             sets,
             report,
         } => {
+            if !(t_min > 0.0 && t_max > t_min && end_time > 0.0 && runs > 0) {
+                bail!("need runs > 0, end_time > 0 and 0 < t_min < t_max");
+            }
             let settings = xtask::robustness::RobustnessSettings {
                 runs,
                 seed,
                 t_min,
                 t_max,
                 end_time,
-                jobs: jobs.unwrap_or_else(|| {
-                    std::thread::available_parallelism()
-                        .map(|n| n.get())
-                        .unwrap_or(1)
-                }),
+                jobs: jobs.unwrap_or_else(study::cores),
                 overrides: sets,
             };
-            if !(t_min > 0.0 && t_max > t_min && end_time > 0.0 && runs > 0) {
-                bail!("need runs > 0, end_time > 0 and 0 < t_min < t_max");
-            }
             let root = study::repo_root();
             let done = xtask::robustness::study(&root, &settings)?;
             let path = report.unwrap_or_else(|| xtask::robustness::default_report(&root, seed));

@@ -15,7 +15,6 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use ignis::case::Region;
 use ignis::output::summary::Verdict as RunVerdict;
 use ignis::run::{execute, load_case, RunBalance, RunError, RunOptions};
 use rayon::prelude::*;
@@ -177,25 +176,12 @@ pub fn overrides(d: &Draw, end_time: f64) -> Vec<String> {
         format!("initial.theta_g={:?}", d.theta_g),
         format!("hot_spots.temperature={:?}", d.temperature_k),
         format!(
-            "hot_spots[0].region={}",
-            region_text(&Region::Box {
-                centre: d.centre,
-                size: [d.size, d.size],
-            })
+            "hot_spots[0].region=Box(centre: ({:?}, {:?}), size: ({:?}, {:?}))",
+            d.centre[0], d.centre[1], d.size, d.size
         ),
         "verdict.stop_on_go=false".to_owned(),
         format!("end_time={end_time:?}"),
     ]
-}
-
-fn region_text(r: &Region) -> String {
-    match r {
-        Region::Box { centre, size } => format!(
-            "Box(centre: ({:?}, {:?}), size: ({:?}, {:?}))",
-            centre[0], centre[1], size[0], size[1]
-        ),
-        _ => unreachable!("the draws are boxes"),
-    }
 }
 
 /// Runs one draw.
@@ -217,14 +203,13 @@ fn run_draw(root: &Path, d: &Draw, settings: &RobustnessSettings) -> Result<Robu
             };
             (o.summary, o.balance, v.to_owned(), "end_time".to_owned())
         }
-        Err(e @ RunError::Numerical { .. }) => {
+        Err(e) => {
             let message = e.to_string();
             let RunError::Numerical { summary, balance } = e else {
-                unreachable!()
+                return Err(anyhow::anyhow!("run {}: {message}", d.index));
             };
             (*summary, balance, "FAILED".to_owned(), message)
         }
-        Err(e) => return Err(anyhow::anyhow!("run {}: {e}", d.index)),
     };
     Ok(RobustnessRun {
         draw: d.clone(),

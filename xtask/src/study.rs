@@ -132,6 +132,13 @@ impl Evaluator for CaseEvaluator<'_> {
     }
 }
 
+/// The number of cores (1 if unknown): the default number of runs in parallel.
+pub fn cores() -> usize {
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+}
+
 /// A rayon pool of `jobs` threads for parallel runs.
 pub fn pool(jobs: usize) -> Result<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new()

@@ -50,10 +50,7 @@ fn machine() -> String {
                 .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
         })
         .unwrap_or_else(|| "unknown CPU".into());
-    let cores = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1);
-    format!("{cpu}, {cores} cores")
+    format!("{cpu}, {} cores", crate::study::cores())
 }
 
 fn today() -> String {
@@ -945,9 +942,7 @@ pub fn bench(criterion: bool) -> Result<()> {
         out.summary.t_end_s,
         single / out.summary.steps.max(1) as f64 * 1e6
     );
-    let jobs = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1);
+    let jobs = crate::study::cores();
     let settings = StudySettings {
         search: crate::bisect::SearchParams {
             tol: 0.5,

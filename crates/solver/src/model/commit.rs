@@ -39,6 +39,7 @@ impl Model {
         let v = g.cell_volume();
         let floor = MASS_FLOOR * v;
         let w = &mut self.w;
+        let cells = self.params.solid_pressure_gradient == SolidPressureGradient::Cells;
         let mut work_total = 0.0;
         let mut diss_total = 0.0;
         let mut dheat_total = 0.0;
@@ -61,7 +62,6 @@ impl Model {
             self.gas.pressure[c] = p;
             // Solid cell velocity for the nodes: after drag, and with
             // `SolidPressureGradient::Cells` after the pressure too.
-            let cells = self.params.solid_pressure_gradient == SolidPressureGradient::Cells;
             let gx = if cells { w.gpx[c] } else { 0.0 };
             let gy = if cells { w.gpy[c] } else { 0.0 };
             w.usx[c] = w.mob.uhsx[c] - w.mob.beta_sx[c] * gx;
@@ -75,7 +75,7 @@ impl Model {
         self.budgets.kinetic_dissipation += diss_total;
         self.budgets.drag_heating += dheat_total;
         self.budgets.source_energy += w.ex.qs.iter().sum::<f64>();
-        if self.params.solid_pressure_gradient == SolidPressureGradient::Faces {
+        if !cells {
             self.solid_node_pressure_increments();
         }
     }
