@@ -7,6 +7,7 @@ use crate::report::StudyReport;
 use crate::study::{self, StudySettings};
 use crate::sweep::{self, Manifest, SweepRow};
 use anyhow::{bail, Context, Result};
+use ignis::output::summary::Summary;
 use ignis::run::{execute, load_case, RunOptions};
 use plotters::prelude::*;
 use std::fmt::Write as _;
@@ -275,6 +276,12 @@ fn paper_pictures(tcs: &[(String, f64, f64, Option<f64>)]) -> Result<String> {
         return Ok(s + "(no Tc for `hotspot-2pct`: no pictures)\n");
     };
     let mut fig1_times = vec![1e-4, 2e-3, 4e-3, 6e-3, 8e-3, 1e-2];
+    // Fig. 2: the same run from the start of strong gas production (GO: 2 % of the solid
+    // consumed) through the burn-through, at GO + FIG2_AFTER_GO; the run goes on to
+    // burn-out or FIG2_SPAN after GO.
+    let fig2_times: Vec<f64> = t_ig
+        .map(|t| FIG2_AFTER_GO.iter().map(|d| t + d).collect())
+        .unwrap_or_default();
     if let Some(t_ig) = t_ig {
         // The first 0.05 ms mark after the ignition, if it is not one of the above.
         let t = ((t_ig / 5e-5).floor() + 1.0) * 5e-5;
@@ -283,10 +290,15 @@ fn paper_pictures(tcs: &[(String, f64, f64, Option<f64>)]) -> Result<String> {
             fig1_times.sort_by(f64::total_cmp);
         }
     }
-    let dir = run_pictures(
+    let mut all_times = fig1_times.clone();
+    all_times.extend(&fig2_times);
+    all_times.sort_by(f64::total_cmp);
+    let end = t_ig.map_or(1e-2, |t| (t + FIG2_SPAN).max(1e-2));
+    let (dir, run) = run_pictures(
         &cases.join("hotspot-2pct.ron"),
         t1,
-        &fig1_times,
+        &all_times,
+        &[format!("end_time={end:?}")],
         "paper-fig1",
     )?;
     let ignition = t_ig.map_or(String::new(), |t| format!(", GO at {:.2} ms", t * 1e3));
@@ -303,6 +315,21 @@ fn paper_pictures(tcs: &[(String, f64, f64, Option<f64>)]) -> Result<String> {
         }
     }
     s.push('\n');
+    if let Some(t_ig) = t_ig {
+        let _ = writeln!(
+            s,
+            "\nFig. 2 analogue — the same run from GO ({:.3} ms, 2 % of the solid consumed: \
+             strong gas production) through the burn-through, gas volume fraction; {}:\n",
+            t_ig * 1e3,
+            burn_through(&run, t_ig)
+        );
+        for t in &fig2_times {
+            if let Some(p) = copy_picture(&dir, "theta_g", *t, &img, "fig2")? {
+                let _ = write!(s, "![θg at GO + {:.2} ms]({p}) ", (t - t_ig) * 1e3);
+            }
+        }
+        s.push('\n');
+    }
     // Fig. 3: gas temperature of one vs two hot spots at 5 ms, same hot-spot temperature.
     let (Some(a), Some(b), Some(tc4)) = (
         tc("plate-1spot-sliding.ron"),
@@ -317,7 +344,13 @@ fn paper_pictures(tcs: &[(String, f64, f64, Option<f64>)]) -> Result<String> {
     let _ = writeln!(s, "\nFig. 3 analogue — sliding plate, one vs two hot spots at {t3} K, gas temperature at 5 ms:\n");
     for case in ["plate-1spot-sliding.ron", "plate-2spot-sliding.ron"] {
         let tag = case.trim_end_matches(".ron");
-        let dir = run_pictures(&cases.join(case), t3, &[5e-3], &format!("paper-fig3-{tag}"))?;
+        let (dir, _) = run_pictures(
+            &cases.join(case),
+            t3,
+            &[5e-3],
+            &[],
+            &format!("paper-fig3-{tag}"),
+        )?;
         if let Some(p) = copy_picture(&dir, "temperature_gas", 5e-3, &img, &format!("fig3-{tag}"))?
         {
             let _ = write!(s, "![{tag}]({p}) ");
@@ -326,10 +359,11 @@ fn paper_pictures(tcs: &[(String, f64, f64, Option<f64>)]) -> Result<String> {
     s.push('\n');
     // Fig. 4: particles by temperature with velocity arrows, two hot spots without sliding.
     let t4 = (tc4 + 5.0).round();
-    let dir = run_pictures(
+    let (dir, _) = run_pictures(
         &cases.join("plate-2spot-still.ron"),
         t4,
         &[5e-3],
+        &[],
         "paper-fig4",
     )?;
     let _ = writeln!(s, "\nFig. 4 analogue — `plate-2spot-still` at {t4} K, particles coloured by temperature with velocity arrows at 5 ms:\n");
@@ -339,21 +373,76 @@ fn paper_pictures(tcs: &[(String, f64, f64, Option<f64>)]) -> Result<String> {
     Ok(s)
 }
 
-fn run_pictures(case: &Path, temperature: f64, times: &[f64], tag: &str) -> Result<PathBuf> {
+/// Times after GO of the Fig. 2 analogue's pictures, s.
+const FIG2_AFTER_GO: [f64; 8] = [0.0, 5e-5, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3];
+/// How long after GO the Fig. 2 run goes on at most (it stops earlier at burn-out), s.
+const FIG2_SPAN: f64 = 5.5e-3;
+
+/// What a run past GO reached, for the Fig. 2 caption: burn-out or the end, the wave speed
+/// and the peak pressure, or where it failed.
+fn burn_through(s: &Summary, t_ig: f64) -> String {
+    let consumed = 100.0 * (1.0 - s.solid_mass_final_kg_per_m / s.solid_mass_initial_kg_per_m);
+    let mut out = match (&s.failure, s.burnout_time_s) {
+        (Some(f), _) => format!(
+            "the run FAILED at {:.3} ms, {:.3} ms after GO with {consumed:.1} % of the solid \
+             consumed ({})",
+            f.time_s * 1e3,
+            (f.time_s - t_ig) * 1e3,
+            f.message
+        ),
+        (None, Some(t)) => format!(
+            "burn-out (99 % consumed) at {:.3} ms, {:.3} ms after GO",
+            t * 1e3,
+            (t - t_ig) * 1e3
+        ),
+        (None, None) => format!(
+            "at the end, {:.3} ms, {consumed:.1} % of the solid consumed",
+            s.t_end_s * 1e3
+        ),
+    };
+    if let Some(w) = s.wave_speed_m_per_s {
+        let _ = write!(out, "; apparent wave speed {w:.3} m/s");
+    }
+    if let (Some(p), Some([i, j]), Some(t)) = (
+        s.max_pressure_pa,
+        s.max_pressure_cell,
+        s.max_pressure_time_s,
+    ) {
+        let _ = write!(
+            out,
+            "; peak pressure {:.1} MPa in cell ({i}, {j}) at {:.3} ms",
+            p * 1e-6,
+            t * 1e3
+        );
+    }
+    out
+}
+
+/// Runs `case` at `temperature` past GO with pictures at `times` (and the `extra`
+/// overrides) into a folder named by `tag`; returns the folder and the run's summary (that
+/// of the state reached, with its `failure`, when the run failed).
+fn run_pictures(
+    case: &Path,
+    temperature: f64,
+    times: &[f64],
+    extra: &[String],
+    tag: &str,
+) -> Result<(PathBuf, Summary)> {
     let dir = study::xtask_dir().join("pictures").join(tag);
     let times: Vec<String> = times.iter().map(|t| format!("{t:?}")).collect();
-    let sets = vec![
+    let mut sets = vec![
         format!("hot_spots.temperature={temperature:?}"),
         format!("output.pictures=[{}]", times.join(",")),
         "verdict.stop_on_go=false".to_string(),
     ];
+    sets.extend_from_slice(extra);
     let loaded = load_case(case, &sets).map_err(|e| anyhow::anyhow!("{e}"))?;
     println!(
         "pictures: {} at {temperature} K -> {}",
         case.display(),
         dir.display()
     );
-    match execute(
+    let summary = match execute(
         &loaded,
         &RunOptions {
             out_dir: Some(dir.clone()),
@@ -362,18 +451,20 @@ fn run_pictures(case: &Path, temperature: f64, times: &[f64], tag: &str) -> Resu
             ..Default::default()
         },
     ) {
-        Ok(_) => {}
+        Ok(o) => o.summary,
         // The violent phase after ignition may end in a numerical failure; the pictures
         // drawn before it are kept (the later ones are reported missing).
-        Err(e @ ignis::run::RunError::Numerical { .. }) => {
+        Err(ignis::run::RunError::Numerical { summary, .. }) => {
+            let why = summary.failure.as_ref().map_or("", |f| f.message.as_str());
             eprintln!(
-                "warning: {}: {e}; pictures up to the failure kept",
+                "warning: {}: numerical failure: {why}; pictures up to the failure kept",
                 case.display()
             );
+            *summary
         }
         Err(e) => bail!("{}: {e}", case.display()),
-    }
-    Ok(dir)
+    };
+    Ok((dir, summary))
 }
 
 /// Copies `<name>_<t>ms.png` from `dir` into `img` as `<tag>-<name>-<t>ms.png`; returns

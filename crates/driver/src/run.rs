@@ -45,10 +45,12 @@
 //!    also end the run with exit 3 (quantity `time_step`), so that a study never hangs.
 //! 4. After each step: the verdict (GO once the solid mass not consumed by the reaction — in
 //!    the domain plus what left through open sides — is below `verdict.solid_fraction` of the
-//!    initial solid mass; stop if `verdict.stop_on_go`), output records and pictures due,
+//!    initial solid mass; stop if `verdict.stop_on_go`), burn-out (stop once the reaction has
+//!    consumed [`BURNOUT_CONSUMED`] of the initial solid), the peak pressure and the times
+//!    of the apparent wave speed (docs/output.md), output records and pictures due,
 //!    a history row every `output.history_every` steps (and at every record and at the end),
 //!    a checkpoint after the first step reaching each multiple of `output.checkpoint_interval`.
-//! 5. At the end (or at GO with `stop_on_go`): the final record and pictures (unless just
+//! 5. At the end (at `end_time`, at burn-out, or at GO with `stop_on_go`): the final record and pictures (unless just
 //!    written), a final history row, `history.png`, `summary.json`.
 //!
 //! # Files in `out_dir`
@@ -99,7 +101,9 @@ use crate::output::netcdf::{FieldsWriter, NcMetadata, ParticlesWriter, Resume};
 use crate::output::pictures::{
     draw_field, draw_history, draw_particles, FieldPicture, HistoryPicture, ParticlePicture,
 };
-use crate::output::summary::{read_summary, write_summary, Failure, Summary, Verdict};
+use crate::output::summary::{
+    read_summary, write_summary, Failure, Summary, Verdict, BURNOUT_CONSUMED, WAVE_WINDOW,
+};
 use crate::output::vtk::VtkWriter;
 use crate::output::{FieldSnapshot, GridGeometry, ParticleSnapshot, CELL_VARIABLES};
 use crate::overrides::apply_set_args;
@@ -559,6 +563,92 @@ struct LoopState {
     /// written before it was kept, which then start from ∞).
     #[serde(default = "infinity")]
     min_dt: f64,
+    /// Largest cell pressure so far: (Pa, cell, time s). The fields below are absent from
+    /// checkpoints written before they were kept; such a run keeps them from its restart.
+    #[serde(default)]
+    peak_p: Option<(f64, usize, f64)>,
+    /// Times at which the consumed fraction first reached `WAVE_WINDOW.0` and `.1`, s.
+    #[serde(default)]
+    wave_marks: [Option<f64>; 2],
+    /// Time at which the consumed fraction reached `BURNOUT_CONSUMED`, s.
+    #[serde(default)]
+    burnout_time: Option<f64>,
+    /// (time s, consumed fraction) of the previous state, for the crossing times.
+    #[serde(default)]
+    last_consumed: Option<(f64, f64)>,
+}
+
+impl LoopState {
+    /// Keeps the running peak pressure, the consumed-fraction crossing times and the
+    /// burn-out time up to date with the state of `model`, whose consumed fraction of the
+    /// initial solid (all of it, as `RunTrace::burnt_fraction` with basis `total`) is
+    /// `consumed`.
+    fn track_burn(&mut self, model: &Model, consumed: f64) {
+        let t = model.time();
+        if let Some((c, &p)) = model
+            .gas()
+            .pressure
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.is_finite())
+            .max_by(|a, b| a.1.total_cmp(b.1))
+        {
+            if self.peak_p.is_none_or(|(q, _, _)| p > q) {
+                self.peak_p = Some((p, c, t));
+            }
+        }
+        if !consumed.is_finite() {
+            return;
+        }
+        // The time the consumed fraction crossed `f`, linear between the two states.
+        let crossing = |f: f64, last: Option<(f64, f64)>| match last {
+            Some((t0, c0)) if c0 < f && consumed > c0 => t0 + (f - c0) / (consumed - c0) * (t - t0),
+            _ => t,
+        };
+        let marks = [WAVE_WINDOW.0, WAVE_WINDOW.1];
+        for (k, f) in marks.into_iter().enumerate() {
+            if self.wave_marks[k].is_none() && consumed >= f {
+                self.wave_marks[k] = Some(crossing(f, self.last_consumed));
+            }
+        }
+        if self.burnout_time.is_none() && consumed >= BURNOUT_CONSUMED {
+            self.burnout_time = Some(t);
+        }
+        self.last_consumed = Some((t, consumed));
+    }
+}
+
+/// The apparent combustion-wave speed of a run whose crossing times are `marks`, m/s: the
+/// burnt region taken as the part of a disc inside the domain centred on the one hot spot
+/// (a whole disc for a hot spot away from the sides, a half or a quarter disc for one on a
+/// side or in a corner) whose area is the consumed solid's initial area, its radius
+/// R(f) = √(f·lx·ly / (π q)) at consumed fraction f, and the speed
+/// (R(f₁) − R(f₀)) / (t₁ − t₀) between the two crossing times. `None` without both
+/// crossings or without exactly one hot spot.
+fn wave_speed(case: &Case, marks: [Option<f64>; 2]) -> Option<f64> {
+    let (t0, t1) = (marks[0]?, marks[1]?);
+    if case.hot_spots.len() != 1 || t1 <= t0 {
+        return None;
+    }
+    let g = &case.grid;
+    let (dx, dy) = (g.lx / g.nx as f64, g.ly / g.ny as f64);
+    let cells = case.hot_spot_cells(0);
+    let n = cells.len() as f64;
+    let xc = cells
+        .iter()
+        .map(|&c| ((c % g.nx) as f64 + 0.5) * dx)
+        .sum::<f64>()
+        / n;
+    let yc = cells
+        .iter()
+        .map(|&c| ((c / g.nx) as f64 + 0.5) * dy)
+        .sum::<f64>()
+        / n;
+    // A centre within one cell of a side sits on it: half the disc is outside.
+    let half = |x: f64, d: f64, l: f64| if x < d || l - x < d { 0.5 } else { 1.0 };
+    let q = half(xc, dx, g.lx) * half(yc, dy, g.ly);
+    let radius = |f: f64| (f * g.lx * g.ly / (std::f64::consts::PI * q)).sqrt();
+    Some((radius(WAVE_WINDOW.1) - radius(WAVE_WINDOW.0)) / (t1 - t0))
 }
 
 fn infinity() -> f64 {
@@ -1226,7 +1316,13 @@ fn run_loop(
                 gas0: b.gas_mass,
                 wall_before: 0.0,
                 min_dt: f64::INFINITY,
+                peak_p: None,
+                wave_marks: [None; 2],
+                burnout_time: None,
+                last_consumed: None,
             };
+            let mut st = st;
+            st.track_burn(&fresh, 0.0);
             (fresh, st)
         }
     };
@@ -1266,8 +1362,9 @@ fn run_loop(
         }
     }
 
-    let mut finished =
-        reached(model.time(), sched.end) || (st.ignition_time.is_some() && case.verdict.stop_on_go);
+    let mut finished = reached(model.time(), sched.end)
+        || (st.ignition_time.is_some() && case.verdict.stop_on_go)
+        || st.burnout_time.is_some();
     let mut last_info: Option<StepInfo> = None;
     let mut trace = RunTrace::default();
     if resumed_from.is_none() {
@@ -1431,8 +1528,13 @@ fn run_loop(
             st.ignition_time = Some(model.time());
             tracing::debug!("GO at t = {:e} s", model.time());
         }
+        // Burn-out: the run stops once the reaction has consumed `BURNOUT_CONSUMED` of all
+        // the initial solid (whatever the verdict's basis).
+        let consumed = 1.0 - (b.solid_mass + b.solid_outflow) / st.solid0;
+        st.track_burn(&model, consumed);
         finished = reached(model.time(), sched.end)
-            || (st.ignition_time.is_some() && case.verdict.stop_on_go);
+            || (st.ignition_time.is_some() && case.verdict.stop_on_go)
+            || st.burnout_time.is_some();
         let went_go = st.ignition_time == Some(model.time());
         trace.record(&model, 1.0 - solid / solid0, sched.end, finished || went_go);
         match sinks.as_mut() {
@@ -1756,6 +1858,7 @@ fn make_summary(
         t_end_s: t,
         stopped_early: failure.is_some() || !reached(t, loaded.case.end_time),
         ignition_time_s: st.ignition_time,
+        burnout_time_s: st.burnout_time,
         solid_mass_initial_kg_per_m: st.solid0,
         solid_mass_final_kg_per_m: b.solid_mass,
         gas_mass_initial_kg_per_m: st.gas0,
@@ -1768,6 +1871,13 @@ fn make_summary(
         },
         max_gas_temperature_k: st.max_tg,
         max_solid_temperature_k: st.max_ts,
+        max_pressure_pa: st.peak_p.map(|(p, _, _)| p),
+        max_pressure_cell: st.peak_p.map(|(_, c, _)| {
+            let nx = model.grid().nx();
+            [c % nx, c / nx]
+        }),
+        max_pressure_time_s: st.peak_p.map(|(_, _, t)| t),
+        wave_speed_m_per_s: wave_speed(&loaded.case, st.wave_marks),
         steps: model.steps(),
         wall_time_s: st.wall_before + wall.elapsed().as_secs_f64(),
         case_sha256: loaded.sha256.clone(),

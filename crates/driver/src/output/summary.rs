@@ -1,14 +1,14 @@
 //! `summary.json`: the result of a run, with exactly the keys of docs/output.md.
 //!
-//! A finished run (exit 0) writes exactly the fifteen keys of [`SUMMARY_KEYS`]. A run that ends
-//! in a numerical failure (exit 3) writes the same fifteen keys, describing the state reached
+//! A finished run (exit 0) writes exactly the twenty keys of [`SUMMARY_KEYS`]. A run that ends
+//! in a numerical failure (exit 3) writes the same twenty keys, describing the state reached
 //! (`stopped_early: true`, `t_end_s` = time of failure, `verdict` = the verdict of the state
 //! reached: `GO` is final because ignition cannot be undone, `NO_GO` only means "not ignited
 //! before the failure"), plus one more key, `failure`, an object with the diagnostic
 //! ([`Failure`]). Scripts therefore tell a failed run from a finished one by the exit code or
-//! by the presence of `failure`; scripts that only read the fifteen keys keep working.
+//! by the presence of `failure`; scripts that only read the twenty keys keep working.
 //!
-//! JSON has no NaN or infinity: a non-finite number among the fifteen keys is written as
+//! JSON has no NaN or infinity: a non-finite number among the twenty keys is written as
 //! `null` (serde_json's behaviour); [`Failure::value`] is written as a string in that case
 //! (`"NaN"`, `"inf"`, `"-inf"`), because a NaN is the typical failure.
 //!
@@ -19,11 +19,12 @@ use std::path::Path;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 /// The keys of `summary.json` of a finished run, in file order (stable interface).
-pub const SUMMARY_KEYS: [&str; 15] = [
+pub const SUMMARY_KEYS: [&str; 20] = [
     "verdict",
     "t_end_s",
     "stopped_early",
     "ignition_time_s",
+    "burnout_time_s",
     "solid_mass_initial_kg_per_m",
     "solid_mass_final_kg_per_m",
     "gas_mass_initial_kg_per_m",
@@ -32,10 +33,23 @@ pub const SUMMARY_KEYS: [&str; 15] = [
     "mass_balance_error",
     "max_gas_temperature_k",
     "max_solid_temperature_k",
+    "max_pressure_pa",
+    "max_pressure_cell",
+    "max_pressure_time_s",
+    "wave_speed_m_per_s",
     "steps",
     "wall_time_s",
     "case_sha256",
 ];
+
+/// Fraction of the initial solid consumed by the reaction at which a run has burnt out
+/// (`burnout_time_s`): the run stops there, whatever `verdict.stop_on_go`.
+pub const BURNOUT_CONSUMED: f64 = 0.99;
+
+/// Consumed fractions of the initial solid between which the apparent wave speed is
+/// measured (`wave_speed_m_per_s`): after GO (2 % consumed by default) and before a front
+/// from a centred or side hot spot reaches the sides of a square domain.
+pub const WAVE_WINDOW: (f64, f64) = (0.05, 0.35);
 
 /// The extra key present only after a numerical failure.
 pub const FAILURE_KEY: &str = "failure";
@@ -59,10 +73,15 @@ pub struct Summary {
     pub verdict: Verdict,
     /// Simulated time at which the run ended, s.
     pub t_end_s: f64,
-    /// Whether the run ended before the case's end time (verdict settled, or failure).
+    /// Whether the run ended before the case's end time (verdict settled, burn-out, or
+    /// failure).
     pub stopped_early: bool,
     /// Time at which the GO criterion was met, s (`null` for NO_GO).
     pub ignition_time_s: Option<f64>,
+    /// Time at which the reaction had consumed [`BURNOUT_CONSUMED`] of the initial solid
+    /// (the run stops there), s (`null` if not reached).
+    #[serde(default)]
+    pub burnout_time_s: Option<f64>,
     /// Initial solid mass, kg m-1.
     pub solid_mass_initial_kg_per_m: f64,
     /// Final solid mass, kg m-1.
@@ -79,6 +98,23 @@ pub struct Summary {
     pub max_gas_temperature_k: f64,
     /// Maximum solid temperature over the run, K.
     pub max_solid_temperature_k: f64,
+    /// Largest cell pressure over the run, Pa (`null` in a summary written before it was
+    /// kept).
+    #[serde(default)]
+    pub max_pressure_pa: Option<f64>,
+    /// Cell `[i, j]` of that pressure.
+    #[serde(default)]
+    pub max_pressure_cell: Option<[usize; 2]>,
+    /// Time of that pressure, s.
+    #[serde(default)]
+    pub max_pressure_time_s: Option<f64>,
+    /// Apparent combustion-wave speed, m/s: the growth rate of the radius of the burnt
+    /// region, taken as a disc (or the half or quarter disc of a hot spot on a side or in
+    /// a corner) of the consumed solid's initial area, between the times at which
+    /// [`WAVE_WINDOW`]`.0` and `.1` of the solid were consumed (docs/output.md); `null`
+    /// when those were not both reached or the case has not exactly one hot spot.
+    #[serde(default)]
+    pub wave_speed_m_per_s: Option<f64>,
     /// Number of accepted time steps.
     pub steps: u64,
     /// Wall-clock time of the run, s.
