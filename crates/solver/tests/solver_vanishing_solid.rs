@@ -15,9 +15,13 @@
 //! 0.1 · ¼ · 1e-6 (below `VANISHING_FRACTION`); the gas fills what the smooth solid leaves of
 //! each cell. Three steps of 1e-8 s: the gas of (1, 2), which has no heat source, must keep
 //! its temperature to 1 K. With the tail taken as a solid the second step already fails
-//! (the outer iterations diverge next to it, residual 2.3e7). With 5 MPa the third step
-//! fails even with the rule (docs/numerics.md, "Vanishing phases": the strain rate the
-//! particle takes from its nodes of almost no mass is not regularised).
+//! (the outer iterations diverge next to it, residual 2.3e7).
+//!
+//! With a deviatoric stress of 5 MPa the third step failed even with the rule: the
+//! particle's left nodes hold 1e-6 of its mass, their stress acceleration f/m is unbounded,
+//! and so is the strain rate the particle takes from them. Nodes below
+//! `MIN_NODE_MASS_FRACTION` of a cell's solid mass take no stress acceleration (solid.rs),
+//! and the 5 MPa case passes too (docs/numerics.md, "Vanishing phases").
 
 mod common;
 
@@ -31,6 +35,17 @@ const T: f64 = 1000.0;
 
 #[test]
 fn a_shape_function_tail_of_solid_does_not_heat_the_gas() {
+    tail_keeps_its_gas_temperature(1e6);
+}
+
+#[test]
+fn a_stressed_particle_at_a_cell_edge_takes_no_acceleration_from_nodes_of_no_mass() {
+    tail_keeps_its_gas_temperature(5e6);
+}
+
+/// The set-up above with deviatoric stress `tau` (Pa): three steps, the gas of the tail
+/// cell within 1 K of its start.
+fn tail_keeps_its_gas_temperature(tau: f64) {
     let m = material();
     let n = 5;
     let h = 1e-3;
@@ -48,8 +63,8 @@ fn a_shape_function_tail_of_solid_does_not_heat_the_gas() {
             mass / rho_s,
             T,
         );
-        p.tau_xx_mut()[0] = 1e6;
-        p.tau_yy_mut()[0] = -1e6;
+        p.tau_xx_mut()[0] = tau;
+        p.tau_yy_mut()[0] = -tau;
         p
     };
     let params = Params {
