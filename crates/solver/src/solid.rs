@@ -112,20 +112,7 @@ pub(crate) struct SolidPhase {
     stiffness: NodalStiffness,
     momentum: SolidMomentum,
     mass_dt: Vec<f64>,
-    /// Nodes of less solid mass than this take no stress acceleration
-    /// ([`MIN_NODE_MASS_FRACTION`] of the solid mass a cell holds at the EOS's zero-pressure
-    /// density), kg/m.
-    min_node_mass: f64,
 }
-
-/// Fraction of a full cell's solid mass below which a node's stress force gives it no
-/// acceleration: its velocity stays the P2G one, the mass-weighted mean of its particles'.
-/// Such a node receives only the far tails of its particles' shape functions, whose weights S
-/// are tiny while their gradients ∇S are not; f/m there is unbounded, and the strain rate
-/// Σ v ∇S the particles take from it would be too (a particle at a cell's edge next to cells
-/// without solid, as in the violent phase). The same as Uintah MPM's minimum mass for
-/// acceleration; the forces it drops are those of weights below this fraction.
-pub(crate) const MIN_NODE_MASS_FRACTION: f64 = 1e-6;
 
 impl SolidPhase {
     pub(crate) fn new(
@@ -195,7 +182,6 @@ impl SolidPhase {
             stiffness: NodalStiffness::new(grid.nx(), grid.ny()),
             momentum: SolidMomentum::new(nn),
             mass_dt: vec![0.0; nn],
-            min_node_mass: MIN_NODE_MASS_FRACTION * material.eos_a * grid.cell_volume(),
         };
         s.particles_to_grid(grid);
         Ok(s)
@@ -285,13 +271,9 @@ impl SolidPhase {
             SolidStress::Explicit => {
                 for n in 0..grid.n_nodes() {
                     let m = self.nodes.mass[n];
-                    if m > self.min_node_mass && !fixed {
+                    if m > 0.0 && !fixed {
                         self.nvx[n] = self.nodes.velocity_x[n] + dt * self.nodes.force_x[n] / m;
                         self.nvy[n] = self.nodes.velocity_y[n] + dt * self.nodes.force_y[n] / m;
-                    } else if m > 0.0 && !fixed {
-                        // A node of almost no mass (MIN_NODE_MASS_FRACTION).
-                        self.nvx[n] = self.nodes.velocity_x[n];
-                        self.nvy[n] = self.nodes.velocity_y[n];
                     } else {
                         self.nvx[n] = 0.0;
                         self.nvy[n] = 0.0;
@@ -304,20 +286,14 @@ impl SolidPhase {
                     let m = self.nodes.mass[n];
                     let md = m / dt;
                     self.mass_dt[n] = md;
-                    let (ux, uy) = (self.nodes.velocity_x[n], self.nodes.velocity_y[n]);
-                    if m > self.min_node_mass && !fixed {
+                    if m > 0.0 && !fixed {
+                        let (ux, uy) = (self.nodes.velocity_x[n], self.nodes.velocity_y[n]);
                         sm.free[n] = [true, true];
                         sm.x[n] = [ux, uy];
                         sm.rhs[n] = [
                             md * ux + self.nodes.force_x[n],
                             md * uy + self.nodes.force_y[n],
                         ];
-                    } else if m > 0.0 && !fixed {
-                        // A node of almost no mass (MIN_NODE_MASS_FRACTION): held at its
-                        // P2G velocity, a Dirichlet value of the solve.
-                        sm.free[n] = [false, false];
-                        sm.x[n] = [ux, uy];
-                        sm.rhs[n] = [0.0, 0.0];
                     } else {
                         sm.free[n] = [false, false];
                         sm.x[n] = [0.0, 0.0];
