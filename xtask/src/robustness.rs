@@ -7,8 +7,8 @@
 //! `n × n` with `n` uniform in `11..=42`, the hot spot's size (a square of 1 to 3 cells of
 //! that grid) and its position (the centre moved by up to a quarter of the domain along
 //! each axis from the case's own; a hot spot on a wall, as in the plate cases, stays on the
-//! wall). Every run goes past GO (`verdict.stop_on_go = false`) to `end_time` or a
-//! numerical failure, without output files. One line per run, then a summary; the runs
+//! wall). Every run goes past GO (`verdict.stop_on_go = false`) to burn-out (99 % of the
+//! solid consumed), `end_time` or a numerical failure, without output files. One line per run, then a summary; the runs
 //! are also written to a JSON report.
 
 use std::path::{Path, PathBuf};
@@ -76,7 +76,7 @@ pub struct RobustnessRun {
     pub ignition_time_s: Option<f64>,
     /// Time the run ended, s.
     pub t_end_s: f64,
-    /// `end_time`, or the failure's message.
+    /// `burn-out`, `end_time`, or the failure's message.
     pub end: String,
     /// Relative mass balance error of the summary.
     pub mass_balance_error: f64,
@@ -201,7 +201,12 @@ fn run_draw(root: &Path, d: &Draw, settings: &RobustnessSettings) -> Result<Robu
                 RunVerdict::Go => "GO",
                 RunVerdict::NoGo => "NO_GO",
             };
-            (o.summary, o.balance, v.to_owned(), "end_time".to_owned())
+            let end = if o.summary.burnout_time_s.is_some() {
+                "burn-out"
+            } else {
+                "end_time"
+            };
+            (o.summary, o.balance, v.to_owned(), end.to_owned())
         }
         Err(e) => {
             let message = e.to_string();

@@ -315,17 +315,29 @@ fn paper_pictures(tcs: &[(String, f64, f64, Option<f64>)]) -> Result<String> {
         }
     }
     s.push('\n');
-    if let Some(t_ig) = t_ig {
-        let _ = writeln!(
-            s,
-            "\nFig. 2 analogue — the same run from GO ({:.3} ms, 2 % of the solid consumed: \
-             strong gas production) through the burn-through, gas volume fraction; {}:\n",
-            t_ig * 1e3,
-            burn_through(&run, t_ig)
-        );
+    if let Some(t_study) = t_ig {
+        // The picture times follow the study's GO; the extra step breaks they add may move
+        // this run's own GO a little, and the caption gives this run's.
+        let _ = match run.ignition_time_s {
+            Some(t_run) => writeln!(
+                s,
+                "\nFig. 2 analogue — the same run from GO (2 % of the solid consumed: strong \
+                 gas production; at {:.3} ms in this run, {:.3} ms in the study) through the \
+                 burn-through, gas volume fraction; {}:\n",
+                t_run * 1e3,
+                t_study * 1e3,
+                burn_through(&run, t_run)
+            ),
+            None => writeln!(
+                s,
+                "\nFig. 2 analogue — the picture run did not reach GO (the study's GO at \
+                 {:.3} ms); gas volume fraction:\n",
+                t_study * 1e3
+            ),
+        };
         for t in &fig2_times {
             if let Some(p) = copy_picture(&dir, "theta_g", *t, &img, "fig2")? {
-                let _ = write!(s, "![θg at GO + {:.2} ms]({p}) ", (t - t_ig) * 1e3);
+                let _ = write!(s, "![θg at {:.3} ms]({p}) ", t * 1e3);
             }
         }
         s.push('\n');

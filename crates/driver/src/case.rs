@@ -289,7 +289,8 @@ pub struct VerdictSpec {
     /// 0.98: GO once 2 % has burnt, about nine cells' worth on the 21 × 21 paper grid
     /// (decision A11).
     pub solid_fraction: f64,
-    /// Stop the run as soon as the verdict is GO (it cannot change afterwards).
+    /// Stop the run as soon as the verdict is GO (it cannot change afterwards). With false
+    /// the run goes on to burn-out (99 % of the initial solid consumed) or `end_time`.
     /// Default true.
     pub stop_on_go: bool,
     /// Which solid the criterion counts. Default `total` (the paper's: all the solid).

@@ -46,12 +46,14 @@
 //! 4. After each step: the verdict (GO once the solid mass not consumed by the reaction — in
 //!    the domain plus what left through open sides — is below `verdict.solid_fraction` of the
 //!    initial solid mass; stop if `verdict.stop_on_go`), burn-out (stop once the reaction has
-//!    consumed [`BURNOUT_CONSUMED`] of the initial solid), the peak pressure and the times
-//!    of the apparent wave speed (docs/output.md), output records and pictures due,
+//!    consumed [`BURNOUT_CONSUMED`] of the initial solid and the verdict is GO), the peak
+//!    pressure and the times of the apparent wave speed (docs/output.md), output records and
+//!    pictures due,
 //!    a history row every `output.history_every` steps (and at every record and at the end),
 //!    a checkpoint after the first step reaching each multiple of `output.checkpoint_interval`.
-//! 5. At the end (at `end_time`, at burn-out, or at GO with `stop_on_go`): the final record and pictures (unless just
-//!    written), a final history row, `history.png`, `summary.json`.
+//! 5. At the end (at `end_time`, at burn-out, or at GO with `stop_on_go`): the final record
+//!    and pictures (unless just written), a final history row, `history.png`,
+//!    `summary.json`.
 //!
 //! # Files in `out_dir`
 //! `case.ron` (the case text as given), `overrides.json` (the `--set` list), `fields.nc`,
@@ -69,7 +71,8 @@
 //! maxima, Δt); the netCDF and CSV files are cut back to the checkpoint's time, later
 //! checkpoints and pictures are removed, and the run continues. A run whose `summary.json`
 //! exists is finished: resuming it without overrides or restart time is a no-op that returns
-//! the stored summary; with `--set end_time=…` it goes on from its final checkpoint.
+//! the stored summary; with `--set end_time=…` it goes on from its final checkpoint (not a
+//! run that burnt out: it stays finished).
 //! - A killed run resumed equals an uninterrupted run bit for bit (apart from `wall_time_s`),
 //!   because the checkpoint holds every `f64` exactly and the run loop's decisions depend
 //!   only on the checkpointed state. The same holds for a restart without overrides.
@@ -563,8 +566,9 @@ struct LoopState {
     /// written before it was kept, which then start from ∞).
     #[serde(default = "infinity")]
     min_dt: f64,
-    /// Largest cell pressure so far: (Pa, cell, time s). The fields below are absent from
-    /// checkpoints written before they were kept; such a run keeps them from its restart.
+    /// Largest cell pressure so far: (Pa, cell, time s). This and the fields below are
+    /// absent from checkpoints written before they were kept (`burn_tracked` false); such a
+    /// run keeps them from its restart (`LoopState::track_from_checkpoint`).
     #[serde(default)]
     peak_p: Option<(f64, usize, f64)>,
     /// Times at which the consumed fraction first reached `WAVE_WINDOW.0` and `.1`, s.
@@ -576,9 +580,38 @@ struct LoopState {
     /// (time s, consumed fraction) of the previous state, for the crossing times.
     #[serde(default)]
     last_consumed: Option<(f64, f64)>,
+    /// Whether the fields above have been kept since the start (false in a checkpoint
+    /// written before they were; `LoopState::track_from_checkpoint`).
+    #[serde(default)]
+    burn_tracked: bool,
+    /// Whether the wave-speed window had begun before the burn was tracked (its crossing
+    /// times unknown: no wave speed).
+    #[serde(default)]
+    wave_unknown: bool,
 }
 
 impl LoopState {
+    /// A state read from a checkpoint written before the burn was tracked: the tracking
+    /// starts at the checkpoint's state. A crossing already passed has an unknown time, so
+    /// the wave speed is unknown if its window had begun; a burn-out already passed is
+    /// dated at the checkpoint.
+    fn track_from_checkpoint(&mut self, model: &Model) {
+        if self.burn_tracked {
+            return;
+        }
+        self.burn_tracked = true;
+        let b = model.budgets();
+        let consumed = 1.0 - (b.solid_mass + b.solid_outflow) / self.solid0;
+        if !consumed.is_finite() {
+            return;
+        }
+        self.wave_unknown = consumed >= WAVE_WINDOW.0;
+        if consumed >= BURNOUT_CONSUMED {
+            self.burnout_time = Some(model.time());
+        }
+        self.last_consumed = Some((model.time(), consumed));
+    }
+
     /// Keeps the running peak pressure, the consumed-fraction crossing times and the
     /// burn-out time up to date with the state of `model`, whose consumed fraction of the
     /// initial solid (all of it, as `RunTrace::burnt_fraction` with basis `total`) is
@@ -620,8 +653,8 @@ impl LoopState {
 
 /// The apparent combustion-wave speed of a run whose crossing times are `marks`, m/s: the
 /// burnt region taken as the part of a disc inside the domain centred on the one hot spot
-/// (a whole disc for a hot spot away from the sides, a half or a quarter disc for one on a
-/// side or in a corner) whose area is the consumed solid's initial area, its radius
+/// (a whole disc for a hot spot away from the sides, a half or a quarter disc for one whose
+/// cells touch one side or two) whose area is the consumed solid's initial area, its radius
 /// R(f) = √(f·lx·ly / (π q)) at consumed fraction f, and the speed
 /// (R(f₁) − R(f₀)) / (t₁ − t₀) between the two crossing times. `None` without both
 /// crossings or without exactly one hot spot.
@@ -631,22 +664,14 @@ fn wave_speed(case: &Case, marks: [Option<f64>; 2]) -> Option<f64> {
         return None;
     }
     let g = &case.grid;
-    let (dx, dy) = (g.lx / g.nx as f64, g.ly / g.ny as f64);
     let cells = case.hot_spot_cells(0);
-    let n = cells.len() as f64;
-    let xc = cells
-        .iter()
-        .map(|&c| ((c % g.nx) as f64 + 0.5) * dx)
-        .sum::<f64>()
-        / n;
-    let yc = cells
-        .iter()
-        .map(|&c| ((c / g.nx) as f64 + 0.5) * dy)
-        .sum::<f64>()
-        / n;
-    // A centre within one cell of a side sits on it: half the disc is outside.
-    let half = |x: f64, d: f64, l: f64| if x < d || l - x < d { 0.5 } else { 1.0 };
-    let q = half(xc, dx, g.lx) * half(yc, dy, g.ly);
+    // A hot spot whose cells touch a side sits on it: half the disc is outside (a quarter
+    // in a corner).
+    let touches = |k: &dyn Fn(usize) -> usize, n: usize| {
+        cells.iter().any(|&c| k(c) == 0) || cells.iter().any(|&c| k(c) + 1 == n)
+    };
+    let half = |on: bool| if on { 0.5 } else { 1.0 };
+    let q = half(touches(&|c| c % g.nx, g.nx)) * half(touches(&|c| c / g.nx, g.ny));
     let radius = |f: f64| (f * g.lx * g.ly / (std::f64::consts::PI * q)).sqrt();
     Some((radius(WAVE_WINDOW.1) - radius(WAVE_WINDOW.0)) / (t1 - t0))
 }
@@ -1294,7 +1319,9 @@ fn run_loop(
                 s.model,
             )
             .map_err(|e| out_err(format!("checkpoint does not fit the case: {e}")))?;
-            (model, s.run)
+            let mut st = s.run;
+            st.track_from_checkpoint(&model);
+            (model, st)
         }
         None => {
             let b = fresh.budgets();
@@ -1320,6 +1347,8 @@ fn run_loop(
                 wave_marks: [None; 2],
                 burnout_time: None,
                 last_consumed: None,
+                burn_tracked: true,
+                wave_unknown: false,
             };
             let mut st = st;
             st.track_burn(&fresh, 0.0);
@@ -1363,8 +1392,7 @@ fn run_loop(
     }
 
     let mut finished = reached(model.time(), sched.end)
-        || (st.ignition_time.is_some() && case.verdict.stop_on_go)
-        || st.burnout_time.is_some();
+        || (st.ignition_time.is_some() && (case.verdict.stop_on_go || st.burnout_time.is_some()));
     let mut last_info: Option<StepInfo> = None;
     let mut trace = RunTrace::default();
     if resumed_from.is_none() {
@@ -1529,12 +1557,13 @@ fn run_loop(
             tracing::debug!("GO at t = {:e} s", model.time());
         }
         // Burn-out: the run stops once the reaction has consumed `BURNOUT_CONSUMED` of all
-        // the initial solid (whatever the verdict's basis).
+        // the initial solid (whatever the verdict's basis), if the verdict is GO (with
+        // `verdict.solid_fraction` below 1 − BURNOUT_CONSUMED it goes on to GO).
         let consumed = 1.0 - (b.solid_mass + b.solid_outflow) / st.solid0;
         st.track_burn(&model, consumed);
         finished = reached(model.time(), sched.end)
-            || (st.ignition_time.is_some() && case.verdict.stop_on_go)
-            || st.burnout_time.is_some();
+            || (st.ignition_time.is_some()
+                && (case.verdict.stop_on_go || st.burnout_time.is_some()));
         let went_go = st.ignition_time == Some(model.time());
         trace.record(&model, 1.0 - solid / solid0, sched.end, finished || went_go);
         match sinks.as_mut() {
@@ -1877,7 +1906,11 @@ fn make_summary(
             [c % nx, c / nx]
         }),
         max_pressure_time_s: st.peak_p.map(|(_, _, t)| t),
-        wave_speed_m_per_s: wave_speed(&loaded.case, st.wave_marks),
+        wave_speed_m_per_s: if st.wave_unknown {
+            None
+        } else {
+            wave_speed(&loaded.case, st.wave_marks)
+        },
         steps: model.steps(),
         wall_time_s: st.wall_before + wall.elapsed().as_secs_f64(),
         case_sha256: loaded.sha256.clone(),

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use ignis::output::summary::{Summary, BURNOUT_CONSUMED, WAVE_WINDOW};
-use ignis::run::{execute, load_case, RunOptions};
+use ignis::run::{execute, load_case, resume, RunOptions};
 use netcdf3::FileReader;
 
 const RATE: f64 = 2000.0;
@@ -114,6 +114,19 @@ fn wave_speed_takes_a_whole_half_or_quarter_disc_by_the_hot_spots_place() {
         ((corner / centre) - 2.0).abs() < 1e-12,
         "{corner} / {centre}"
     );
+    // A hot spot two cells deep on the bottom side, (1, 0) and (1, 1): still a half disc.
+    let mut deep = sets(3, (0, 0));
+    deep.pop();
+    deep.push(
+        "hot_spots=[(region: Rect(x0: 1.2e-3, y0: 0.2e-3, x1: 1.8e-3, y1: 1.8e-3), \
+         temperature: 680.0, heating_time: 1e-9)]"
+            .into(),
+    );
+    let deep = run(&deep, None).wave_speed_m_per_s.unwrap();
+    assert!(
+        ((deep / centre) - 2f64.sqrt()).abs() < 1e-12,
+        "{deep} / {centre}"
+    );
     // Two hot spots: no single centre, no speed.
     let mut two = sets(3, (0, 0));
     two.pop();
@@ -123,4 +136,39 @@ fn wave_speed_takes_a_whole_half_or_quarter_disc_by_the_hot_spots_place() {
             .into(),
     );
     assert_eq!(run(&two, None).wave_speed_m_per_s, None);
+}
+
+/// A run stopped at 0.1 ms (before 5 % is consumed) and extended with `end_time` gives the
+/// summary of a run straight to burn-out: the crossing times, the peak pressure and the
+/// burn-out time go through the checkpoint. (0.1 ms is a multiple of `output.interval`, so
+/// the straight run's steps end there too.) A burnt-out run extended again stays finished.
+#[test]
+fn an_extended_run_to_burn_out_equals_a_straight_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let straight = run(&sets(1, (0, 0)), Some(tmp.path().join("straight")));
+    let dir = tmp.path().join("extended");
+    let mut first = sets(1, (0, 0));
+    first.push("end_time=1e-4".into());
+    let early = run(&first, Some(dir.clone()));
+    assert!(early.burnout_time_s.is_none() && early.wave_speed_m_per_s.is_none());
+    let opts = |end: &str| RunOptions {
+        out_dir: Some(dir.clone()),
+        quiet: true,
+        resume: true,
+        resume_overrides: vec![format!("end_time={end}")],
+        ..RunOptions::default()
+    };
+    let extended = resume(&dir, None, &opts("0.02"), std::time::Instant::now())
+        .unwrap()
+        .summary;
+    let same = |mut s: Summary| {
+        s.wall_time_s = 0.0;
+        s
+    };
+    assert_eq!(same(extended.clone()), same(straight));
+    let again = resume(&dir, None, &opts("0.03"), std::time::Instant::now())
+        .unwrap()
+        .summary;
+    assert_eq!(again.t_end_s.to_bits(), extended.t_end_s.to_bits());
+    assert_eq!(again.steps, extended.steps);
 }
