@@ -446,6 +446,8 @@ fn run_pictures(
         format!("hot_spots.temperature={temperature:?}"),
         format!("output.pictures=[{}]", times.join(",")),
         "verdict.stop_on_go=false".to_string(),
+        // The figures are at fixed times, which a run that burnt out would not reach.
+        "verdict.stop_on_burnout=false".to_string(),
     ];
     sets.extend_from_slice(extra);
     let loaded = load_case(case, &sets).map_err(|e| anyhow::anyhow!("{e}"))?;

@@ -290,9 +290,12 @@ pub struct VerdictSpec {
     /// (decision A11).
     pub solid_fraction: f64,
     /// Stop the run as soon as the verdict is GO (it cannot change afterwards). With false
-    /// the run goes on to burn-out (99 % of the initial solid consumed) or `end_time`.
-    /// Default true.
+    /// the run goes on to burn-out (99 % of the initial solid consumed, with
+    /// `stop_on_burnout`) or `end_time`. Default true.
     pub stop_on_go: bool,
+    /// Stop a run past GO at burn-out (99 % of the initial solid consumed); with false it
+    /// goes on to `end_time` (the burn-out time is reported either way). Default true.
+    pub stop_on_burnout: bool,
     /// Which solid the criterion counts. Default `total` (the paper's: all the solid).
     pub basis: VerdictBasis,
 }
@@ -317,6 +320,7 @@ impl Default for VerdictSpec {
         Self {
             solid_fraction: 0.98,
             stop_on_go: true,
+            stop_on_burnout: true,
             basis: VerdictBasis::Total,
         }
     }

@@ -46,7 +46,8 @@
 //! 4. After each step: the verdict (GO once the solid mass not consumed by the reaction — in
 //!    the domain plus what left through open sides — is below `verdict.solid_fraction` of the
 //!    initial solid mass; stop if `verdict.stop_on_go`), burn-out (stop once the reaction has
-//!    consumed [`BURNOUT_CONSUMED`] of the initial solid and the verdict is GO), the peak
+//!    consumed [`BURNOUT_CONSUMED`] of the initial solid and the verdict is GO, if
+//!    `verdict.stop_on_burnout`), the peak
 //!    pressure and the times of the apparent wave speed (docs/output.md), output records and
 //!    pictures due,
 //!    a history row every `output.history_every` steps (and at every record and at the end),
@@ -65,14 +66,15 @@
 //! # Resume, extend, restart ([`resume`])
 //! The case and overrides stored in `out_dir` are used, plus [`RunOptions::resume_overrides`]
 //! (only the fields of [`RESUME_OVERRIDABLE`]: `end_time`, `verdict.stop_on_go`,
-//! `numerics.max_steps`, `numerics.min_dt`), appended to `overrides.json`. The run restarts
+//! `verdict.stop_on_burnout`, `numerics.max_steps`, `numerics.min_dt`), appended to
+//! `overrides.json`. The run restarts
 //! from its newest checkpoint, or with [`RunOptions::restart_at`] from the newest one at or
 //! before that time (model state and run-loop state: next output times, verdict, running
 //! maxima, Δt); the netCDF and CSV files are cut back to the checkpoint's time, later
 //! checkpoints and pictures are removed, and the run continues. A run whose `summary.json`
 //! exists is finished: resuming it without overrides or restart time is a no-op that returns
-//! the stored summary; with `--set end_time=…` it goes on from its final checkpoint (not a
-//! run that burnt out: it stays finished).
+//! the stored summary; with `--set end_time=…` it goes on from its final checkpoint (a run
+//! that burnt out also needs `--set verdict.stop_on_burnout=false`).
 //! - A killed run resumed equals an uninterrupted run bit for bit (apart from `wall_time_s`),
 //!   because the checkpoint holds every `f64` exactly and the run loop's decisions depend
 //!   only on the checkpointed state. The same holds for a restart without overrides.
@@ -1040,6 +1042,7 @@ pub fn execute(loaded: &LoadedCase, opts: &RunOptions) -> Result<RunOutcome, Run
 pub const RESUME_OVERRIDABLE: &[&str] = &[
     "end_time",
     "verdict.stop_on_go",
+    "verdict.stop_on_burnout",
     "numerics.max_steps",
     "numerics.min_dt",
 ];
@@ -1392,7 +1395,9 @@ fn run_loop(
     }
 
     let mut finished = reached(model.time(), sched.end)
-        || (st.ignition_time.is_some() && (case.verdict.stop_on_go || st.burnout_time.is_some()));
+        || (st.ignition_time.is_some()
+            && (case.verdict.stop_on_go
+                || (case.verdict.stop_on_burnout && st.burnout_time.is_some())));
     let mut last_info: Option<StepInfo> = None;
     let mut trace = RunTrace::default();
     if resumed_from.is_none() {
@@ -1563,7 +1568,8 @@ fn run_loop(
         st.track_burn(&model, consumed);
         finished = reached(model.time(), sched.end)
             || (st.ignition_time.is_some()
-                && (case.verdict.stop_on_go || st.burnout_time.is_some()));
+                && (case.verdict.stop_on_go
+                    || (case.verdict.stop_on_burnout && st.burnout_time.is_some())));
         let went_go = st.ignition_time == Some(model.time());
         trace.record(&model, 1.0 - solid / solid0, sched.end, finished || went_go);
         match sinks.as_mut() {

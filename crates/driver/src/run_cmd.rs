@@ -19,8 +19,9 @@ pub struct RunArgs {
     pub out: PathBuf,
     /// Override a field of the case: `path.to.field=value` (RON value), repeatable, applied
     /// in order; e.g. `--set hot_spots.temperature=800`. With --resume only `end_time`,
-    /// `verdict.stop_on_go`, `numerics.max_steps` and `numerics.min_dt`, applied after the
-    /// stored overrides (e.g. `--set end_time=0.02` extends a finished run).
+    /// `verdict.stop_on_go`, `verdict.stop_on_burnout`, `numerics.max_steps` and
+    /// `numerics.min_dt`, applied after the stored overrides (e.g. `--set end_time=0.02`
+    /// extends a finished run).
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
     /// Continue the run in DIR from its last checkpoint: a killed run goes on; a finished one

@@ -141,7 +141,8 @@ fn wave_speed_takes_a_whole_half_or_quarter_disc_by_the_hot_spots_place() {
 /// A run stopped at 0.1 ms (before 5 % is consumed) and extended with `end_time` gives the
 /// summary of a run straight to burn-out: the crossing times, the peak pressure and the
 /// burn-out time go through the checkpoint. (0.1 ms is a multiple of `output.interval`, so
-/// the straight run's steps end there too.) A burnt-out run extended again stays finished.
+/// the straight run's steps end there too.) A burnt-out run extended again stays finished,
+/// unless `verdict.stop_on_burnout` is set to false.
 #[test]
 fn an_extended_run_to_burn_out_equals_a_straight_one() {
     let tmp = tempfile::tempdir().unwrap();
@@ -171,4 +172,18 @@ fn an_extended_run_to_burn_out_equals_a_straight_one() {
         .summary;
     assert_eq!(again.t_end_s.to_bits(), extended.t_end_s.to_bits());
     assert_eq!(again.steps, extended.steps);
+    // With `verdict.stop_on_burnout=false` it goes on to the end time, the burn-out time
+    // kept.
+    let mut on = opts("0.003");
+    on.resume_overrides
+        .push("verdict.stop_on_burnout=false".into());
+    let on = resume(&dir, None, &on, std::time::Instant::now())
+        .unwrap()
+        .summary;
+    assert_eq!(on.t_end_s, 0.003);
+    assert_eq!(
+        on.burnout_time_s.map(f64::to_bits),
+        extended.burnout_time_s.map(f64::to_bits)
+    );
+    assert!(on.solid_mass_final_kg_per_m < extended.solid_mass_final_kg_per_m);
 }
