@@ -278,7 +278,7 @@ fn paper_pictures(tcs: &[(String, f64, f64, Option<f64>)]) -> Result<String> {
     let mut fig1_times = vec![1e-4, 2e-3, 4e-3, 6e-3, 8e-3, 1e-2];
     // Fig. 2: the same run from the start of strong gas production (GO: 2 % of the solid
     // consumed) through the burn-through, at GO + FIG2_AFTER_GO; the run goes on to
-    // burn-out or FIG2_SPAN after GO.
+    // FIG2_SPAN after GO.
     let fig2_times: Vec<f64> = t_ig
         .map(|t| FIG2_AFTER_GO.iter().map(|d| t + d).collect())
         .unwrap_or_default();
@@ -387,7 +387,7 @@ fn paper_pictures(tcs: &[(String, f64, f64, Option<f64>)]) -> Result<String> {
 
 /// Times after GO of the Fig. 2 analogue's pictures, s.
 const FIG2_AFTER_GO: [f64; 8] = [0.0, 5e-5, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3];
-/// How long after GO the Fig. 2 run goes on at most (it stops earlier at burn-out), s.
+/// How long after GO the Fig. 2 run goes on (picture runs do not stop at burn-out), s.
 const FIG2_SPAN: f64 = 5.5e-3;
 
 /// What a run past GO reached, for the Fig. 2 caption: burn-out or the end, the wave speed

@@ -569,8 +569,8 @@ struct LoopState {
     #[serde(default = "infinity")]
     min_dt: f64,
     /// Largest cell pressure so far: (Pa, cell, time s). This and the fields below are
-    /// absent from checkpoints written before they were kept (`burn_tracked` false); such a
-    /// run keeps them from its restart (`LoopState::track_from_checkpoint`).
+    /// absent from checkpoints written before they were kept; such a run keeps them from its
+    /// restart (`LoopState::track_from_checkpoint`).
     #[serde(default)]
     peak_p: Option<(f64, usize, f64)>,
     /// Times at which the consumed fraction first reached `WAVE_WINDOW.0` and `.1`, s.
@@ -579,13 +579,10 @@ struct LoopState {
     /// Time at which the consumed fraction reached `BURNOUT_CONSUMED`, s.
     #[serde(default)]
     burnout_time: Option<f64>,
-    /// (time s, consumed fraction) of the previous state, for the crossing times.
+    /// (time s, consumed fraction) of the previous state, for the crossing times (`None`
+    /// only in a run without solid, or in a checkpoint written before it was kept).
     #[serde(default)]
     last_consumed: Option<(f64, f64)>,
-    /// Whether the fields above have been kept since the start (false in a checkpoint
-    /// written before they were; `LoopState::track_from_checkpoint`).
-    #[serde(default)]
-    burn_tracked: bool,
     /// Whether the wave-speed window had begun before the burn was tracked (its crossing
     /// times unknown: no wave speed).
     #[serde(default)]
@@ -598,13 +595,8 @@ impl LoopState {
     /// the wave speed is unknown if its window had begun; a burn-out already passed is
     /// dated at the checkpoint.
     fn track_from_checkpoint(&mut self, model: &Model) {
-        if self.burn_tracked {
-            return;
-        }
-        self.burn_tracked = true;
-        let b = model.budgets();
-        let consumed = 1.0 - (b.solid_mass + b.solid_outflow) / self.solid0;
-        if !consumed.is_finite() {
+        let consumed = self.consumed(model);
+        if self.last_consumed.is_some() || !consumed.is_finite() {
             return;
         }
         self.wave_unknown = consumed >= WAVE_WINDOW.0;
@@ -614,12 +606,28 @@ impl LoopState {
         self.last_consumed = Some((model.time(), consumed));
     }
 
+    /// Fraction of the initial solid the reaction has consumed in `model`: all of it, whatever
+    /// the verdict's basis (solid that left through open sides has not burnt); NaN without
+    /// solid.
+    fn consumed(&self, model: &Model) -> f64 {
+        let b = model.budgets();
+        1.0 - (b.solid_mass + b.solid_outflow) / self.solid0
+    }
+
+    /// Whether the run is over at time `t`: `end` reached, or GO with `verdict.stop_on_go`,
+    /// or GO and burn-out with `verdict.stop_on_burnout`.
+    fn done(&self, case: &Case, t: f64, end: f64) -> bool {
+        let v = &case.verdict;
+        reached(t, end)
+            || (self.ignition_time.is_some()
+                && (v.stop_on_go || (v.stop_on_burnout && self.burnout_time.is_some())))
+    }
+
     /// Keeps the running peak pressure, the consumed-fraction crossing times and the
-    /// burn-out time up to date with the state of `model`, whose consumed fraction of the
-    /// initial solid (all of it, as `RunTrace::burnt_fraction` with basis `total`) is
-    /// `consumed`.
-    fn track_burn(&mut self, model: &Model, consumed: f64) {
+    /// burn-out time up to date with the state of `model`.
+    fn track_burn(&mut self, model: &Model) {
         let t = model.time();
+        let consumed = self.consumed(model);
         if let Some((c, &p)) = model
             .gas()
             .pressure
@@ -636,14 +644,18 @@ impl LoopState {
             return;
         }
         // The time the consumed fraction crossed `f`, linear between the two states.
-        let crossing = |f: f64, last: Option<(f64, f64)>| match last {
+        let last = self.last_consumed;
+        let crossing = |f: f64| match last {
             Some((t0, c0)) if c0 < f && consumed > c0 => t0 + (f - c0) / (consumed - c0) * (t - t0),
             _ => t,
         };
-        let marks = [WAVE_WINDOW.0, WAVE_WINDOW.1];
-        for (k, f) in marks.into_iter().enumerate() {
-            if self.wave_marks[k].is_none() && consumed >= f {
-                self.wave_marks[k] = Some(crossing(f, self.last_consumed));
+        for (mark, f) in self
+            .wave_marks
+            .iter_mut()
+            .zip([WAVE_WINDOW.0, WAVE_WINDOW.1])
+        {
+            if mark.is_none() && consumed >= f {
+                *mark = Some(crossing(f));
             }
         }
         if self.burnout_time.is_none() && consumed >= BURNOUT_CONSUMED {
@@ -666,14 +678,21 @@ fn wave_speed(case: &Case, marks: [Option<f64>; 2]) -> Option<f64> {
         return None;
     }
     let g = &case.grid;
-    let cells = case.hot_spot_cells(0);
+    let (is, js): (Vec<usize>, Vec<usize>) = case
+        .hot_spot_cells(0)
+        .iter()
+        .map(|&c| (c % g.nx, c / g.nx))
+        .unzip();
     // A hot spot whose cells touch a side sits on it: half the disc is outside (a quarter
     // in a corner).
-    let touches = |k: &dyn Fn(usize) -> usize, n: usize| {
-        cells.iter().any(|&c| k(c) == 0) || cells.iter().any(|&c| k(c) + 1 == n)
+    let half = |k: &[usize], n: usize| {
+        if k.contains(&0) || k.contains(&(n - 1)) {
+            0.5
+        } else {
+            1.0
+        }
     };
-    let half = |on: bool| if on { 0.5 } else { 1.0 };
-    let q = half(touches(&|c| c % g.nx, g.nx)) * half(touches(&|c| c / g.nx, g.ny));
+    let q = half(&is, g.nx) * half(&js, g.ny);
     let radius = |f: f64| (f * g.lx * g.ly / (std::f64::consts::PI * q)).sqrt();
     Some((radius(WAVE_WINDOW.1) - radius(WAVE_WINDOW.0)) / (t1 - t0))
 }
@@ -1328,7 +1347,7 @@ fn run_loop(
         }
         None => {
             let b = fresh.budgets();
-            let st = LoopState {
+            let mut st = LoopState {
                 dt_next: initial_dt(case, &fresh),
                 limiter: "initial".to_owned(),
                 next_interval: 0,
@@ -1350,11 +1369,9 @@ fn run_loop(
                 wave_marks: [None; 2],
                 burnout_time: None,
                 last_consumed: None,
-                burn_tracked: true,
                 wave_unknown: false,
             };
-            let mut st = st;
-            st.track_burn(&fresh, 0.0);
+            st.track_burn(&fresh);
             (fresh, st)
         }
     };
@@ -1394,10 +1411,7 @@ fn run_loop(
         }
     }
 
-    let mut finished = reached(model.time(), sched.end)
-        || (st.ignition_time.is_some()
-            && (case.verdict.stop_on_go
-                || (case.verdict.stop_on_burnout && st.burnout_time.is_some())));
+    let mut finished = st.done(case, model.time(), sched.end);
     let mut last_info: Option<StepInfo> = None;
     let mut trace = RunTrace::default();
     if resumed_from.is_none() {
@@ -1561,15 +1575,11 @@ fn run_loop(
             st.ignition_time = Some(model.time());
             tracing::debug!("GO at t = {:e} s", model.time());
         }
-        // Burn-out: the run stops once the reaction has consumed `BURNOUT_CONSUMED` of all
-        // the initial solid (whatever the verdict's basis), if the verdict is GO (with
-        // `verdict.solid_fraction` below 1 − BURNOUT_CONSUMED it goes on to GO).
-        let consumed = 1.0 - (b.solid_mass + b.solid_outflow) / st.solid0;
-        st.track_burn(&model, consumed);
-        finished = reached(model.time(), sched.end)
-            || (st.ignition_time.is_some()
-                && (case.verdict.stop_on_go
-                    || (case.verdict.stop_on_burnout && st.burnout_time.is_some())));
+        // Burn-out: `BURNOUT_CONSUMED` of all the initial solid consumed; it ends the run
+        // only after GO (with `verdict.solid_fraction` below 1 − BURNOUT_CONSUMED the run
+        // goes on to GO).
+        st.track_burn(&model);
+        finished = st.done(case, model.time(), sched.end);
         let went_go = st.ignition_time == Some(model.time());
         trace.record(&model, 1.0 - solid / solid0, sched.end, finished || went_go);
         match sinks.as_mut() {

@@ -43,7 +43,7 @@ pub const SUMMARY_KEYS: [&str; 20] = [
 ];
 
 /// Fraction of the initial solid consumed by the reaction at which a run has burnt out
-/// (`burnout_time_s`): the run stops there, whatever `verdict.stop_on_go`.
+/// (`burnout_time_s`): a run past GO stops there with `verdict.stop_on_burnout`.
 pub const BURNOUT_CONSUMED: f64 = 0.99;
 
 /// Consumed fractions of the initial solid between which the apparent wave speed is
@@ -78,8 +78,8 @@ pub struct Summary {
     pub stopped_early: bool,
     /// Time at which the GO criterion was met, s (`null` for NO_GO).
     pub ignition_time_s: Option<f64>,
-    /// Time at which the reaction had consumed [`BURNOUT_CONSUMED`] of the initial solid
-    /// (the run stops there), s (`null` if not reached).
+    /// Time at which the reaction had consumed [`BURNOUT_CONSUMED`] of the initial solid,
+    /// s (`null` if not reached); a run past GO stops there with `verdict.stop_on_burnout`.
     #[serde(default)]
     pub burnout_time_s: Option<f64>,
     /// Initial solid mass, kg m-1.
