@@ -6,14 +6,17 @@ use rayon::prelude::*;
 use crate::particles::{ColumnsMut, Particles};
 use crate::scatter::{chunk_range, BLOCK, CHUNK};
 use crate::shape::ShapeFunction;
-use crate::transfer::{cell_bounds, CellSums, Transfer};
+use crate::transfer::{cell_bounds_of_view, half_width, CellSums, Transfer};
 
 /// The burn rate `R` (1/s) of (1), (16); must be ≥ 0 (decision A7 keeps it so).
 #[derive(Debug, Clone, Copy)]
 pub enum BurnRate<'a> {
     /// The same rate for every particle.
     Uniform(f64),
-    /// One rate per cell; a particle burns at the rate of the cell holding it.
+    /// One rate per cell; a particle burns at the rate of the cell holding it, or with
+    /// [`crate::TransferParams::cell_overlap`] by the factor `Σ_c w_pc e^{−R_c Δt}` of the
+    /// cells its square overlaps (each cell then loses `(1 − e^{−R_c Δt}) Σ_p w_pc m_p`,
+    /// the burn of the cell view's mass).
     PerCell(&'a [f64]),
     /// One rate per particle (in particle order).
     PerParticle(&'a [f64]),
@@ -59,19 +62,69 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
             BurnRate::Uniform(_) => {}
         }
         let spent = self.params().spent_mass_fraction;
+        let overlap = self.params().cell_overlap && matches!(rate, BurnRate::PerCell(_));
         let (g, scatter) = self.cell_scatter();
         let g = *g;
         {
             let p = particles.columns();
             let p = &p;
             scatter.prepare(n.div_ceil(CHUNK), nc, |c| {
-                let (lo, hi) = cell_bounds(&g, p, chunk_range(c, n));
+                let (lo, hi) = cell_bounds_of_view(&g, p, chunk_range(c, n), overlap);
                 (lo, hi, 0)
             });
         }
         let kernel = |c: usize, lo: usize, win: &mut [[f64; 5]], ch: ColumnsMut<'_>| -> usize {
             let start = c * CHUNK;
             let mut deleted = 0;
+            if overlap {
+                let BurnRate::PerCell(r) = rate else {
+                    unreachable!("overlap burns only per cell")
+                };
+                for k in 0..ch.x.len() {
+                    let cells = g.overlap(ch.x[k], ch.y[k], half_width(ch.volume[k]));
+                    let m = ch.mass[k];
+                    // Each overlapped cell's share burns at that cell's rate.
+                    let mut lost = [0.0; 4];
+                    let mut f = 0.0;
+                    for (q, &(cell, w)) in cells.iter().enumerate() {
+                        if w > 0.0 {
+                            let fc = (-r[cell] * dt).exp();
+                            f += w * fc;
+                            lost[q] = w * m * (1.0 - fc);
+                        }
+                    }
+                    let mut m_new = m * f;
+                    let mut v_new = ch.volume[k] * f;
+                    if m_new < spent * ch.mass0[k] {
+                        // Deleted: the remainder goes to the cells by their shares.
+                        for (q, &(_, w)) in cells.iter().enumerate() {
+                            lost[q] += w * m_new;
+                        }
+                        m_new = 0.0;
+                        v_new = 0.0;
+                        deleted += 1;
+                    }
+                    // The shares add up to the particle's loss `m − m_new` to round-off;
+                    // the first share takes the round-off, so the loss is exact.
+                    let others: f64 = lost[1..].iter().sum();
+                    lost[0] = (m - m_new) - others;
+                    let (ux, uy) = (ch.vx[k], ch.vy[k]);
+                    for (q, &(cell, _)) in cells.iter().enumerate() {
+                        let dm = lost[q];
+                        if dm != 0.0 {
+                            let e = &mut win[cell - lo];
+                            e[0] += dm;
+                            e[1] += dm * ux;
+                            e[2] += dm * uy;
+                            e[3] += dm * ch.temperature[k];
+                            e[4] += 0.5 * dm * (ux * ux + uy * uy);
+                        }
+                    }
+                    ch.mass[k] = m_new;
+                    ch.volume[k] = v_new;
+                }
+                return deleted;
+            }
             // Particles are sorted by cell: with a per-cell rate, consecutive particles
             // share the factor e^{−RΔt} (the same bits: the same argument).
             let mut last: Option<(usize, f64)> = None;

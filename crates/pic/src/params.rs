@@ -130,6 +130,14 @@ pub struct TransferParams {
     /// scatter windows small and memory access local). In `(0, 1]`; 1 never sorts
     /// automatically. Default 0.1.
     pub sort_threshold: f64,
+    /// The cell view of [`crate::Transfer::particles_to_cells`], the per-cell burn and
+    /// [`crate::Transfer::add_cell_temperature_increment`]: `false` (default) the
+    /// nearest cell (each particle belongs to the cell holding its centre); `true` the
+    /// cell overlap (each particle is a square of its own area `V_p`, side `√V_p` capped
+    /// at one cell, and belongs to the cells it overlaps in proportion to the overlap
+    /// area, [`crate::shape`]'s `Geometry::overlap`), so a particle crossing a cell edge
+    /// moves its share over continuously instead of all at once.
+    pub cell_overlap: bool,
 }
 
 impl Default for TransferParams {
@@ -138,6 +146,7 @@ impl Default for TransferParams {
             pic_blend: 0.0,
             spent_mass_fraction: 1e-3,
             sort_threshold: 0.1,
+            cell_overlap: false,
         }
     }
 }

@@ -129,6 +129,43 @@ impl Geometry {
     pub fn contains(&self, x: f64, y: f64) -> bool {
         x >= self.x0 && x <= self.x1 && y >= self.y0 && y <= self.y1
     }
+
+    /// The cells overlapped by the square of half-width `half` (m) centred at `(x, y)`,
+    /// each with the fraction of the square's area inside it: up to 2 × 2 cells, weights
+    /// ≥ 0 summing to 1. The half-width is capped at half a cell per axis, so the square
+    /// spans at most two cells along each; a part outside the grid counts for the edge
+    /// cell. The weights are continuous in `(x, y)` (a square crossing a cell edge moves
+    /// its weight over linearly), and for `half = 0` the one cell is [`Geometry::cell_of`].
+    /// Unused entries repeat a cell with weight 0.
+    #[inline(always)]
+    pub fn overlap(&self, x: f64, y: f64, half: f64) -> [(usize, f64); 4] {
+        let (i0, i1, wx) = overlap_1d((x - self.x0) * self.inv_dx, half * self.inv_dx, self.nx);
+        let (j0, j1, wy) = overlap_1d((y - self.y0) * self.inv_dy, half * self.inv_dy, self.ny);
+        let n = self.nx;
+        [
+            (i0 + n * j0, (1.0 - wx) * (1.0 - wy)),
+            (i1 + n * j0, wx * (1.0 - wy)),
+            (i0 + n * j1, (1.0 - wx) * wy),
+            (i1 + n * j1, wx * wy),
+        ]
+    }
+}
+
+/// One axis of [`Geometry::overlap`]: for the interval `s ± a` (cell units) on `n`
+/// cells, the lower and upper cell and the weight of the upper one.
+#[inline(always)]
+fn overlap_1d(s: f64, a: f64, n: usize) -> (usize, usize, f64) {
+    let a = a.min(0.5);
+    let i = (s as i64).clamp(0, n as i64 - 1) as usize;
+    let left = i as f64;
+    if i > 0 && s - a < left {
+        // Reaches into the previous cell: weight of cell i is the part above its edge.
+        (i - 1, i, ((s + a - left) / (2.0 * a)).min(1.0))
+    } else if i + 1 < n && s + a > left + 1.0 {
+        (i, i + 1, ((s + a - left - 1.0) / (2.0 * a)).min(1.0))
+    } else {
+        (i, i, 0.0)
+    }
 }
 
 /// The stencil of `(x, y)` with precomputed geometry.
@@ -194,6 +231,57 @@ mod tests {
             assert!(gsum[0].abs() < 1e-14 && gsum[1].abs() < 1e-14);
             assert!((xs - p[0]).abs() < 1e-14);
         }
+    }
+
+    #[test]
+    fn overlap_weights_partition_and_continuity() {
+        let grid = Grid::new(4, 3, 4.0, 3.0, [0.0, 0.0]).unwrap();
+        let g = Geometry::new(&grid);
+        let area = |c: usize, lo: [f64; 2], hi: [f64; 2]| {
+            // The exact overlap of [lo, hi] with cell c, the outside folded into edge cells.
+            let (i, j) = ((c % 4) as f64, (c / 4) as f64);
+            let span = |a: f64, b: f64, k: f64, n: f64| {
+                let l = if k == 0.0 { f64::NEG_INFINITY } else { k };
+                let r = if k == n - 1.0 { f64::INFINITY } else { k + 1.0 };
+                (b.min(r) - a.max(l)).max(0.0)
+            };
+            span(lo[0], hi[0], i, 4.0) * span(lo[1], hi[1], j, 3.0)
+                / ((hi[0] - lo[0]) * (hi[1] - lo[1]))
+        };
+        for &(x, y, h) in &[
+            (0.1, 0.1, 0.25),
+            (1.9, 1.2, 0.25),
+            (2.0, 2.0, 0.25),
+            (3.99, 2.95, 0.3),
+            (1.5, 1.5, 0.5),
+            (0.6, 2.6, 0.45),
+        ] {
+            let w = g.overlap(x, y, h);
+            let mut by_cell = [0.0; 12];
+            for (c, wc) in w {
+                assert!(wc >= 0.0);
+                by_cell[c] += wc;
+            }
+            let sum: f64 = by_cell.iter().sum();
+            assert!((sum - 1.0).abs() < 1e-14, "{sum}");
+            for (c, &wc) in by_cell.iter().enumerate() {
+                let exact = area(c, [x - h, y - h], [x + h, y + h]);
+                assert!(
+                    (wc - exact).abs() < 1e-14,
+                    "cell {c} at ({x}, {y}): {wc} vs {exact}"
+                );
+            }
+        }
+        // Continuous across an edge; the nearest cell when the square has no size.
+        let a = g.overlap(2.0 - 1e-12, 1.5, 0.25);
+        let b = g.overlap(2.0 + 1e-12, 1.5, 0.25);
+        let weight = |w: [(usize, f64); 4], c: usize| -> f64 {
+            w.iter().filter(|e| e.0 == c).map(|e| e.1).sum()
+        };
+        for c in [5, 6] {
+            assert!((weight(a, c) - weight(b, c)).abs() < 1e-11);
+        }
+        assert_eq!(g.overlap(1.3, 2.7, 0.0)[0], (g.cell_of(1.3, 2.7), 1.0));
     }
 
     #[test]

@@ -423,6 +423,40 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
             });
     }
 
+    /// Adds a per-cell temperature increment to the particles in the cell view of
+    /// [`Transfer::particles_to_cells`]: nearest cell `T_p += ΔT[cell(p)]`, or with
+    /// [`TransferParams::cell_overlap`] `T_p += Σ_c w_pc ΔT_c` over the cells its square
+    /// overlaps. Either way `Σ_p m_p ΔT_p = Σ_c M_c ΔT_c` with `M_c` the view's cell
+    /// masses, so the heat a cell balance assigns to its solid is what the particles get.
+    ///
+    /// # Panics
+    /// If `delta` does not have one value per cell.
+    pub fn add_cell_temperature_increment(&self, particles: &mut Particles, delta: &[f64]) {
+        if !self.params.cell_overlap {
+            particles.add_cell_temperature_increment(&self.grid, delta);
+            return;
+        }
+        assert_eq!(
+            delta.len(),
+            self.grid.n_cells(),
+            "delta must be a cell field"
+        );
+        let g = self.geo;
+        let c = particles.columns_mut();
+        let (x, y, v) = (&*c.x, &*c.y, &*c.volume);
+        c.temperature
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(4096)
+            .for_each(|(p, t)| {
+                *t += g
+                    .overlap(x[p], y[p], half_width(v[p]))
+                    .iter()
+                    .map(|&(cell, w)| w * delta[cell])
+                    .sum::<f64>();
+            });
+    }
+
     /// Node → cell: each node's mass, momentum, m·T and volume are shared equally among
     /// the cells around it (¼ each inside, ½ on an edge, all of it at a corner), so the
     /// cell sums equal the node sums and hence the particle sums exactly in exact
@@ -497,19 +531,30 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
         let p = particles.columns();
         let p = &p;
         let nc = self.grid.n_cells();
+        let overlap = self.params.cell_overlap;
         self.cells.prepare(n.div_ceil(CHUNK), nc, |c| {
-            let (lo, hi) = cell_bounds(&g, p, chunk_range(c, n));
+            let (lo, hi) = cell_bounds_of_view(&g, p, chunk_range(c, n), overlap);
             (lo, hi, 0)
         });
         self.cells.run(n.div_ceil(CHUNK), |c, lo, win| {
             for k in chunk_range(c, n) {
-                let e = &mut win[g.cell_of(p.x[k], p.y[k]) - lo];
                 let m = p.mass[k];
-                e[0] += m;
-                e[1] += m * p.vx[k];
-                e[2] += m * p.vy[k];
-                e[3] += m * p.temperature[k];
-                e[4] += p.volume[k];
+                let deposit = |e: &mut [f64; 5], w: f64| {
+                    e[0] += w * m;
+                    e[1] += w * m * p.vx[k];
+                    e[2] += w * m * p.vy[k];
+                    e[3] += w * m * p.temperature[k];
+                    e[4] += w * p.volume[k];
+                };
+                if overlap {
+                    for (cell, w) in g.overlap(p.x[k], p.y[k], half_width(p.volume[k])) {
+                        if w > 0.0 {
+                            deposit(&mut win[cell - lo], w);
+                        }
+                    }
+                } else {
+                    deposit(&mut win[g.cell_of(p.x[k], p.y[k]) - lo], 1.0);
+                }
             }
         });
         let scatter = &self.cells;
@@ -722,6 +767,34 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
     /// The geometry and cell scatter, for the burn module.
     pub(crate) fn cell_scatter(&mut self) -> (&Geometry, &mut Scatter<5>) {
         (&self.geo, &mut self.cells)
+    }
+}
+
+/// Half-width (m) of a particle's square in the cell-overlap view
+/// ([`TransferParams::cell_overlap`]): half the side `√V_p` of a square of the particle's
+/// area.
+#[inline(always)]
+pub(crate) fn half_width(volume: f64) -> f64 {
+    0.5 * volume.max(0.0).sqrt()
+}
+
+/// The entity range `lo..hi` of the cells particles `r` belong to: those holding them,
+/// or with `overlap` those their squares may overlap (one row and one cell more each
+/// way).
+pub(crate) fn cell_bounds_of_view(
+    g: &Geometry,
+    p: &Columns<'_>,
+    r: std::ops::Range<usize>,
+    overlap: bool,
+) -> (usize, usize) {
+    let (lo, hi) = cell_bounds(g, p, r);
+    if overlap && hi > lo {
+        (
+            lo.saturating_sub(g.nx + 1),
+            (hi + g.nx + 1).min(g.nx * g.ny),
+        )
+    } else {
+        (lo, hi)
     }
 }
 

@@ -7,7 +7,8 @@ mod common;
 use common::{close, open, random_particles, walls, Rng};
 use ignis_grid::{BoundaryCondition, Grid};
 use ignis_pic::{
-    BurnRate, CellSums, NodeFields, NodeUpdate, SolidParams, Totals, Transfer, TransferParams,
+    BurnRate, CellFields, CellSums, NodeFields, NodeUpdate, Particles, SolidParams, Totals,
+    Transfer, TransferParams,
 };
 
 fn check(before: Totals, after: Totals, gas: Totals, what: &str) {
@@ -255,4 +256,135 @@ fn walls_keep_every_particle() {
         .zip(p.y())
         .all(|(&x, &y)| grid.contains([x, y])));
     assert!(p.x().iter().filter(|&&x| x == 1.0).count() > 100);
+}
+
+/// The cell-overlap view (`TransferParams::cell_overlap`): the cell masses are the
+/// particles' overlap shares, a per-cell burn takes exactly `(1 − e^{−R_c Δt}) M_c` from
+/// each cell, a per-cell temperature increment gives the particles exactly
+/// `Σ_c M_c ΔT_c`, deletion conserves everything, and a particle crossing a cell edge
+/// moves its mass over continuously.
+#[test]
+fn cell_overlap_view_burns_and_heats_what_the_cells_hold() {
+    let grid = Grid::new(20, 15, 0.02, 0.015, [0.0, 0.0]).unwrap();
+    let h = grid.dx();
+    let mut rng = Rng(11);
+    let mut p = random_particles(&grid, 20_000, &mut rng);
+    // Squares from a twentieth of a cell to wider than a cell (capped at one).
+    for k in 0..p.len() {
+        let side = rng.range(0.05, 1.3) * h;
+        p.volume_mut()[k] = side * side;
+        p.volume0_mut()[k] = side * side;
+    }
+    let params = TransferParams {
+        cell_overlap: true,
+        sort_threshold: 1.0,
+        ..Default::default()
+    };
+    let mut tr = Transfer::new(&grid, &walls(), SolidParams::default(), params).unwrap();
+    let mut cells = CellFields::new(&grid);
+    tr.particles_to_cells(&p, &mut cells);
+    let total = p.totals();
+    let held: f64 = cells.mass.iter().sum();
+    close(held, total.mass, 1e-13, total.mass, "overlap cell mass");
+    let nearest = {
+        let mut t = Transfer::new(
+            &grid,
+            &walls(),
+            SolidParams::default(),
+            TransferParams::default(),
+        )
+        .unwrap();
+        let mut c = CellFields::new(&grid);
+        t.particles_to_cells(&p, &mut c);
+        c.mass.as_slice().to_vec()
+    };
+    let moved: f64 = cells
+        .mass
+        .iter()
+        .zip(&nearest)
+        .map(|(a, b)| (a - b).abs())
+        .sum();
+    assert!(
+        moved > 0.01 * total.mass,
+        "the views should differ: {moved}"
+    );
+
+    // Heat: Σ_p m_p ΔT_p = Σ_c M_c ΔT_c.
+    let delta: Vec<f64> = (0..grid.n_cells())
+        .map(|c| ((c * 37) % 11) as f64 - 5.0)
+        .collect();
+    let t0 = p.temperature().to_vec();
+    tr.add_cell_temperature_increment(&mut p, &delta);
+    let given: f64 = (0..p.len())
+        .map(|k| p.mass()[k] * (p.temperature()[k] - t0[k]))
+        .sum();
+    let owed: f64 = (0..grid.n_cells()).map(|c| cells.mass[c] * delta[c]).sum();
+    let scale: f64 = (0..grid.n_cells())
+        .map(|c| (cells.mass[c] * delta[c]).abs())
+        .sum();
+    close(given, owed, 1e-13, scale, "overlap heat");
+
+    // Burn without deletion: each cell loses exactly its share.
+    let rate: Vec<f64> = (0..grid.n_cells())
+        .map(|c| [0.0, 50.0, 2e3, 9e3][c % 4])
+        .collect();
+    let dt = 1e-4;
+    tr.particles_to_cells(&p, &mut cells);
+    let before = p.totals();
+    let mut gas = CellSums::new(&grid);
+    let info = tr.burn(&mut p, BurnRate::PerCell(&rate), dt, &mut gas);
+    assert_eq!(info.deleted, 0);
+    for c in 0..grid.n_cells() {
+        let exact = cells.mass[c] * (1.0 - (-rate[c] * dt).exp());
+        close(
+            gas.mass[c],
+            exact,
+            1e-12,
+            cells.mass[c].max(1e-300),
+            &format!("cell {c} burnt"),
+        );
+    }
+    check(before, p.totals(), gas.totals(), "overlap burn");
+
+    // With deletion (fast cells burn their particles' shares to nothing).
+    let fast: Vec<f64> = (0..grid.n_cells())
+        .map(|c| [0.0, 50.0, 2e3, 1e7][c % 4])
+        .collect();
+    let before = p.totals();
+    let mut gas = CellSums::new(&grid);
+    let n0 = p.len();
+    let info = tr.burn(&mut p, BurnRate::PerCell(&fast), dt, &mut gas);
+    assert!(
+        info.deleted > 0 && info.deleted < n0,
+        "deleted {}",
+        info.deleted
+    );
+    check(
+        before,
+        p.totals(),
+        gas.totals(),
+        "overlap burn with deletion",
+    );
+
+    // Continuity: one particle moved across a cell edge by ±1e-9 of a cell.
+    let mut one = Particles::default();
+    let side = 0.5 * h;
+    let mut share = |x: f64| {
+        one = Particles::default();
+        one.push([x, 0.0075], [0.0, 0.0], 1.0, side * side, 300.0);
+        tr.particles_to_cells(&one, &mut cells);
+        (cells.mass[grid.cell(4, 7)], cells.mass[grid.cell(5, 7)])
+    };
+    let (a4, a5) = share(5.0 * h - 1e-9 * h);
+    let (b4, b5) = share(5.0 * h + 1e-9 * h);
+    assert!(
+        (a4 - 0.5).abs() < 1e-8 && (a5 - 0.5).abs() < 1e-8,
+        "{a4} {a5}"
+    );
+    assert!((a4 - b4).abs() < 1e-8 && (a5 - b5).abs() < 1e-8);
+    let (c4, c5) = share(5.0 * h - 0.2 * h);
+    assert!(
+        (c4 - 0.9).abs() < 1e-12 && (c5 - 0.1).abs() < 1e-12,
+        "{c4} {c5}"
+    );
 }

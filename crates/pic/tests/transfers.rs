@@ -61,7 +61,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
 
     /// Σ_g of mass, momentum, m·T, volume equals Σ_p (partition of unity), Σ_g force = 0
-    /// (Σ ∇S = 0); node → cell and particle → cell keep the same totals.
+    /// (Σ ∇S = 0); node → cell and particle → cell (nearest and overlap) keep the same totals.
     #[test]
     fn p2g_conserves_mass_momentum_energy((grid, p) in layout()) {
         let mut tr = transfer(&grid, TransferParams::default());
@@ -86,8 +86,13 @@ proptest! {
             }
         }
         let mut cells = CellFields::new(&grid);
-        for nearest in [false, true] {
-            if nearest { tr.particles_to_cells(&p, &mut cells) } else { tr.nodes_to_cells(&nodes, &mut cells) }
+        let mut overlap = transfer(&grid, TransferParams { cell_overlap: true, ..Default::default() });
+        for view in 0..3 {
+            match view {
+                0 => tr.nodes_to_cells(&nodes, &mut cells),
+                1 => tr.particles_to_cells(&p, &mut cells),
+                _ => overlap.particles_to_cells(&p, &mut cells),
+            }
             close(sum(&cells.mass), t.mass, 1e-13, t.mass, "cell mass");
             close(sum(&cells.momentum_x), t.momentum[0], 1e-13, abs_p, "cell momentum x");
             close(sum(&cells.momentum_y), t.momentum[1], 1e-13, abs_p, "cell momentum y");

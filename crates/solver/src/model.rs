@@ -638,6 +638,7 @@ impl Model {
             &material,
             particles,
             params.solid_stress,
+            params.solid_cell_view,
         )?;
         let coupling = boundaries.coupling_factors(&grid).into_vec();
         let mut plate = Vec::new();

@@ -69,6 +69,22 @@ pub enum SolidStress {
     Implicit,
 }
 
+/// Which particles a cell's exchange, reaction and heat sources see, and which
+/// particles take that cell's temperature increment and burn (docs/numerics.md,
+/// "Layout and unknowns").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolidCellView {
+    /// The particles whose centres lie in the cell. Default. A particle crossing a cell
+    /// edge moves its whole mass to the neighbour in one step.
+    #[default]
+    Nearest,
+    /// Each particle is a square of its own area (side `√V_p`, at most one cell) and
+    /// belongs to the cells it overlaps in proportion to the overlap area: a particle
+    /// crossing an edge moves its share over continuously.
+    Overlap,
+}
+
 /// How the pressure gradient reaches the solid's nodes (docs/numerics.md, stage 8).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -137,6 +153,9 @@ pub struct Params {
     /// How the pressure gradient reaches the solid's nodes. Default
     /// [`SolidPressureGradient::Cells`].
     pub solid_pressure_gradient: SolidPressureGradient,
+    /// The cell view of the particles for the exchange, reaction, heat sources and burn.
+    /// Default [`SolidCellView::Nearest`].
+    pub solid_cell_view: SolidCellView,
     /// Relative residual tolerance of the conjugate gradient of the implicit solid
     /// momentum (`‖r‖ ≤ tol ‖b‖`), dimensionless. Default 1e-10.
     pub solid_tolerance: f64,
@@ -205,6 +224,7 @@ impl Default for Params {
             heat_exchange: true,
             solid_stress: SolidStress::Explicit,
             solid_pressure_gradient: SolidPressureGradient::Cells,
+            solid_cell_view: SolidCellView::Nearest,
             solid_tolerance: 1e-10,
             solid_max_iterations: 2000,
             cfl_elastic: 0.4,

@@ -21,7 +21,7 @@ use ignis_pic::{
     SolidParams, StressLinearisation, Transfer, TransferParams,
 };
 
-use crate::params::{SetupError, SolidStress};
+use crate::params::{SetupError, SolidCellView, SolidStress};
 use crate::solid_momentum::{SolidMomentum, SolveInfo};
 
 /// The solid's nodal velocity conditions, the one implementation of them: on every side
@@ -121,6 +121,7 @@ impl SolidPhase {
         material: &Material,
         particles: Particles,
         stress: SolidStress,
+        view: SolidCellView,
     ) -> Result<Self, SetupError> {
         if let Some(k) =
             (0..particles.len()).find(|&k| !grid.contains([particles.x()[k], particles.y()[k]]))
@@ -149,7 +150,11 @@ impl SolidPhase {
             },
             SolidStress::Explicit => solid,
         };
-        let pic = Transfer::new(grid, boundaries, p2g_solid, TransferParams::default())
+        let transfer = TransferParams {
+            cell_overlap: view == SolidCellView::Overlap,
+            ..TransferParams::default()
+        };
+        let pic = Transfer::new(grid, boundaries, p2g_solid, transfer)
             .map_err(|e| SetupError::InvalidParticles(e.to_string()))?;
         let nn = grid.n_nodes();
         let n = grid.n_cells();
@@ -450,8 +455,8 @@ impl SolidPhase {
         // Temperature increments to the particles of each cell, before the burn (so that
         // burnt and deleted mass leaves at the new temperature, as the cell balance
         // assumes) and before the particles move.
-        self.particles
-            .add_cell_temperature_increment(grid, &self.dtc);
+        self.pic
+            .add_cell_temperature_increment(&mut self.particles, &self.dtc);
         // With `smooth_solid_exchange`, what the exchange gave the smooth solid of a cell
         // without particle centres goes to the particles that make it up (through the
         // nodes: exactly the heat M_c Cs ΔT_c, the particles being those of the P2G).
