@@ -203,28 +203,40 @@ const MASS_FLOOR: f64 = 1e-14;
 /// (docs/numerics.md, time-step rules).
 pub const VANISHING_FRACTION: f64 = 1e-6;
 
-/// The face fluxes of the residual (stages 5–6), x-faces (`fx*`) then y-faces (`fy*`),
-/// grid face indexing: gas mass (kg/s per m), its enthalpy and momentum (x, y) and
-/// kinetic-energy fluxes, and the solid mass flux.
+/// The face fluxes of one axis's faces (stages 5–6; grid face indexing), positive along
+/// the axis. `FaceFluxes` holds the x-faces' then the y-faces'.
 #[derive(Debug)]
-struct FaceFluxes {
-    fxg: Vec<f64>,
-    fxh: Vec<f64>,
-    fxmx: Vec<f64>,
-    fxmy: Vec<f64>,
-    fxk: Vec<f64>,
-    fxs: Vec<f64>,
-    fyg: Vec<f64>,
-    fyh: Vec<f64>,
-    fymx: Vec<f64>,
-    fymy: Vec<f64>,
-    fyk: Vec<f64>,
-    fys: Vec<f64>,
-    /// Face-normal relative velocity `ug − us` of the last evaluation, x-faces and
-    /// y-faces (zero on walls), m/s.
-    wfx: Vec<f64>,
-    wfy: Vec<f64>,
+struct AxisFluxes {
+    /// Gas mass flux, kg/s per m.
+    gas_mass: Vec<f64>,
+    /// The enthalpy it carries, W/m.
+    gas_enthalpy: Vec<f64>,
+    /// The momentum it carries, x and y components, N/m.
+    gas_momentum: [Vec<f64>; 2],
+    /// The kinetic energy it carries, W/m.
+    gas_kinetic: Vec<f64>,
+    /// Solid mass flux (the prediction of the particles' motion), kg/s per m.
+    solid_mass: Vec<f64>,
+    /// Face-normal relative velocity `ug − us` of the last evaluation (zero on walls), m/s.
+    slip: Vec<f64>,
 }
+
+impl AxisFluxes {
+    fn new(n_faces: usize) -> Self {
+        let f = || vec![0.0; n_faces];
+        Self {
+            gas_mass: f(),
+            gas_enthalpy: f(),
+            gas_momentum: [f(), f()],
+            gas_kinetic: f(),
+            solid_mass: f(),
+            slip: f(),
+        }
+    }
+}
+
+/// The face fluxes of the x-faces and the y-faces.
+type FaceFluxes = [AxisFluxes; 2];
 
 /// The drag stage's result per cell (stage 4): the predicted velocities û of the gas and
 /// the solid, their mobilities β per axis, the drag conductance and the laws' Kgs.
@@ -354,8 +366,6 @@ impl Work {
         let nxf = grid.n_xfaces();
         let nyf = grid.n_yfaces();
         let c = || vec![0.0; n];
-        let fx = || vec![0.0; nxf];
-        let fy = || vec![0.0; nyf];
         Self {
             ex: ExchangeOut {
                 burn_px: c(),
@@ -373,22 +383,7 @@ impl Work {
                 qs: c(),
                 ke: c(),
             },
-            faces: FaceFluxes {
-                wfx: fx(),
-                wfy: fy(),
-                fxg: fx(),
-                fxh: fx(),
-                fxmx: fx(),
-                fxmy: fx(),
-                fxk: fx(),
-                fxs: fx(),
-                fyg: fy(),
-                fyh: fy(),
-                fymx: fy(),
-                fymy: fy(),
-                fyk: fy(),
-                fys: fy(),
-            },
+            faces: [AxisFluxes::new(nxf), AxisFluxes::new(nyf)],
             mob: Mobilities {
                 uhgx: c(),
                 uhgy: c(),
@@ -785,7 +780,7 @@ impl Model {
     /// Gas mass fluxes of the last step through the x-faces and the y-faces (kg/s per
     /// m of depth, positive along +x / +y; grid face indexing).
     pub fn gas_mass_flux(&self) -> (&[f64], &[f64]) {
-        (&self.w.faces.fxg, &self.w.faces.fyg)
+        (&self.w.faces[0].gas_mass, &self.w.faces[1].gas_mass)
     }
 
     /// Face-normal relative velocities `ug − us` of the last step on the x-faces and the

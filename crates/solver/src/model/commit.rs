@@ -67,8 +67,8 @@ impl Model {
             w.usx[c] = w.mob.uhsx[c] - w.mob.beta_sx[c] * gx;
             w.usy[c] = w.mob.uhsy[c] - w.mob.beta_sy[c] * gy;
         }
-        self.face_slip_x.copy_from_slice(&w.faces.wfx);
-        self.face_slip_y.copy_from_slice(&w.faces.wfy);
+        self.face_slip_x.copy_from_slice(&w.faces[0].slip);
+        self.face_slip_y.copy_from_slice(&w.faces[1].slip);
         self.budgets.gas_outflow += dt * w.out_gas;
         self.budgets.enthalpy_outflow += dt * w.out_enthalpy;
         self.budgets.pressure_work += work_total;

@@ -97,8 +97,7 @@ impl Model {
         // Boundary faces: fluxes positive outward from the cell, turned to the axis.
         macro_rules! boundary {
             ($f:expr, $c:expr, $side:expr, $sign:expr, $axis:expr, $area:expr, $d:expr,
-             $fg:ident, $fh:ident, $fmx:ident, $fmy:ident, $fk:ident, $fs:ident,
-             $fw:ident) => {{
+             $ax:expr) => {{
                 let (f, c, sign) = ($f, $c, $sign);
                 let o = boundary_face(
                     w,
@@ -113,13 +112,13 @@ impl Model {
                     v,
                     floor,
                 );
-                w.faces.$fg[f] = sign * o.fg;
-                w.faces.$fh[f] = sign * o.fh;
-                w.faces.$fmx[f] = sign * o.fmx;
-                w.faces.$fmy[f] = sign * o.fmy;
-                w.faces.$fk[f] = sign * o.fk;
-                w.faces.$fs[f] = sign * o.fs;
-                w.faces.$fw[f] = sign * o.w;
+                w.faces[$ax].gas_mass[f] = sign * o.fg;
+                w.faces[$ax].gas_enthalpy[f] = sign * o.fh;
+                w.faces[$ax].gas_momentum[0][f] = sign * o.fmx;
+                w.faces[$ax].gas_momentum[1][f] = sign * o.fmy;
+                w.faces[$ax].gas_kinetic[f] = sign * o.fk;
+                w.faces[$ax].solid_mass[f] = sign * o.fs;
+                w.faces[$ax].slip[f] = sign * o.w;
                 w.out_gas += o.fg;
                 w.out_enthalpy += o.fh;
                 if assemble {
@@ -133,8 +132,7 @@ impl Model {
         macro_rules! interior_row {
             ($fc:expr, $frow:expr, $lrow:expr, $hrow:expr, $range:expr, $off:expr,
              $area:expr, $d:expr, $cf:expr, $coef:expr,
-             $fg:ident, $fh:ident, $fmx:ident, $fmy:ident, $fk:ident, $fs:ident,
-             $fw:ident) => {{
+             $ax:expr) => {{
                 let fc = $fc;
                 let fr = $frow;
                 let (lr, hr) = ($lrow, $hrow);
@@ -156,13 +154,15 @@ impl Model {
                 let (uxl, uxh) = (&w.ulx[lr.clone()], &w.ulx[hr.clone()]);
                 let (uyl, uyh) = (&w.uly[lr.clone()], &w.uly[hr.clone()]);
                 let (kl, kh) = (&w.kel[lr.clone()], &w.kel[hr.clone()]);
-                let o_g = &mut w.faces.$fg[fr.clone()];
-                let o_h = &mut w.faces.$fh[fr.clone()];
-                let o_mx = &mut w.faces.$fmx[fr.clone()];
-                let o_my = &mut w.faces.$fmy[fr.clone()];
-                let o_k = &mut w.faces.$fk[fr.clone()];
-                let o_s = &mut w.faces.$fs[fr.clone()];
-                let o_w = &mut w.faces.$fw[fr.clone()];
+                let out = &mut w.faces[$ax];
+                let [mom_x, mom_y] = &mut out.gas_momentum;
+                let o_g = &mut out.gas_mass[fr.clone()];
+                let o_h = &mut out.gas_enthalpy[fr.clone()];
+                let o_mx = &mut mom_x[fr.clone()];
+                let o_my = &mut mom_y[fr.clone()];
+                let o_k = &mut out.gas_kinetic[fr.clone()];
+                let o_s = &mut out.solid_mass[fr.clone()];
+                let o_w = &mut out.slip[fr.clone()];
                 let coef: &mut [f64] = &mut $coef[fr];
                 let off: usize = $off;
                 for k in $range {
@@ -197,22 +197,7 @@ impl Model {
         for j in 0..ny {
             let xr = (nx + 1) * j;
             let row = nx * j..nx * (j + 1);
-            boundary!(
-                xr,
-                g.cell(0, j),
-                Side::Left,
-                -1.0,
-                0,
-                dy,
-                dx,
-                fxg,
-                fxh,
-                fxmx,
-                fxmy,
-                fxk,
-                fxs,
-                wfx
-            );
+            boundary!(xr, g.cell(0, j), Side::Left, -1.0, 0, dy, dx, 0);
             interior_row!(
                 &w.xc,
                 xr..xr + nx + 1,
@@ -224,30 +209,9 @@ impl Model {
                 dx,
                 cfx,
                 sys_ax,
-                fxg,
-                fxh,
-                fxmx,
-                fxmy,
-                fxk,
-                fxs,
-                wfx
+                0
             );
-            boundary!(
-                xr + nx,
-                g.cell(nx - 1, j),
-                Side::Right,
-                1.0,
-                0,
-                dy,
-                dx,
-                fxg,
-                fxh,
-                fxmx,
-                fxmy,
-                fxk,
-                fxs,
-                wfx
-            );
+            boundary!(xr + nx, g.cell(nx - 1, j), Side::Right, 1.0, 0, dy, dx, 0);
         }
         // y-faces
         for i in 0..nx {
@@ -259,13 +223,7 @@ impl Model {
                 1,
                 dx,
                 dy,
-                fyg,
-                fyh,
-                fymx,
-                fymy,
-                fyk,
-                fys,
-                wfy
+                1
             );
         }
         for j in 1..ny {
@@ -281,13 +239,7 @@ impl Model {
                 dy,
                 cfy,
                 sys_ay,
-                fyg,
-                fyh,
-                fymx,
-                fymy,
-                fyk,
-                fys,
-                wfy
+                1
             );
         }
         for i in 0..nx {
@@ -299,13 +251,7 @@ impl Model {
                 1,
                 dx,
                 dy,
-                fyg,
-                fyh,
-                fymx,
-                fymy,
-                fyk,
-                fys,
-                wfy
+                1
             );
         }
 
@@ -407,18 +353,36 @@ impl Model {
             let row = base..base + nx;
             let xrow = (nx + 1) * j..(nx + 1) * (j + 1);
             let (brow, trow) = (base..base + nx, base + nx..base + 2 * nx);
-            let fxg = &w.faces.fxg[xrow.clone()];
-            let fxh = &w.faces.fxh[xrow.clone()];
-            let fxs = &w.faces.fxs[xrow.clone()];
-            let fxmx = &w.faces.fxmx[xrow.clone()];
-            let fxmy = &w.faces.fxmy[xrow.clone()];
-            let fxk = &w.faces.fxk[xrow.clone()];
-            let (fyg_b, fyg_t) = (&w.faces.fyg[brow.clone()], &w.faces.fyg[trow.clone()]);
-            let (fyh_b, fyh_t) = (&w.faces.fyh[brow.clone()], &w.faces.fyh[trow.clone()]);
-            let (fys_b, fys_t) = (&w.faces.fys[brow.clone()], &w.faces.fys[trow.clone()]);
-            let (fymx_b, fymx_t) = (&w.faces.fymx[brow.clone()], &w.faces.fymx[trow.clone()]);
-            let (fymy_b, fymy_t) = (&w.faces.fymy[brow.clone()], &w.faces.fymy[trow.clone()]);
-            let (fyk_b, fyk_t) = (&w.faces.fyk[brow.clone()], &w.faces.fyk[trow.clone()]);
+            let fxg = &w.faces[0].gas_mass[xrow.clone()];
+            let fxh = &w.faces[0].gas_enthalpy[xrow.clone()];
+            let fxs = &w.faces[0].solid_mass[xrow.clone()];
+            let fxmx = &w.faces[0].gas_momentum[0][xrow.clone()];
+            let fxmy = &w.faces[0].gas_momentum[1][xrow.clone()];
+            let fxk = &w.faces[0].gas_kinetic[xrow.clone()];
+            let (fyg_b, fyg_t) = (
+                &w.faces[1].gas_mass[brow.clone()],
+                &w.faces[1].gas_mass[trow.clone()],
+            );
+            let (fyh_b, fyh_t) = (
+                &w.faces[1].gas_enthalpy[brow.clone()],
+                &w.faces[1].gas_enthalpy[trow.clone()],
+            );
+            let (fys_b, fys_t) = (
+                &w.faces[1].solid_mass[brow.clone()],
+                &w.faces[1].solid_mass[trow.clone()],
+            );
+            let (fymx_b, fymx_t) = (
+                &w.faces[1].gas_momentum[0][brow.clone()],
+                &w.faces[1].gas_momentum[0][trow.clone()],
+            );
+            let (fymy_b, fymy_t) = (
+                &w.faces[1].gas_momentum[1][brow.clone()],
+                &w.faces[1].gas_momentum[1][trow.clone()],
+            );
+            let (fyk_b, fyk_t) = (
+                &w.faces[1].gas_kinetic[brow.clone()],
+                &w.faces[1].gas_kinetic[trow.clone()],
+            );
             let mg1 = &w.ex.mg1[row.clone()];
             let ms1 = &w.ex.ms1[row.clone()];
             let p = &w.p[row.clone()];
