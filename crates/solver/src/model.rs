@@ -242,17 +242,15 @@ type FaceFluxes = [AxisFluxes; 2];
 /// the solid, their mobilities β per axis, the drag conductance and the laws' Kgs.
 #[derive(Debug)]
 struct Mobilities {
-    /// Predicted velocities `û_g`, `û_s` (x, y), m/s.
-    uhgx: Vec<f64>,
-    uhgy: Vec<f64>,
-    uhsx: Vec<f64>,
-    uhsy: Vec<f64>,
-    /// Mobilities per axis: `u_k = û_k − β_k ∂p` along x and along y (equal except in
-    /// the cells whose tangential gas velocity a moving wall holds, decision A9).
-    beta_gx: Vec<f64>,
-    beta_gy: Vec<f64>,
-    beta_sx: Vec<f64>,
-    beta_sy: Vec<f64>,
+    /// Predicted gas velocity `û_g` (x, y), m/s.
+    gas_hat: [Vec<f64>; 2],
+    /// Predicted solid velocity `û_s` (x, y), m/s.
+    solid_hat: [Vec<f64>; 2],
+    /// Gas mobility per axis: `u_g = û_g − β_g ∂p` along x and along y (equal except in
+    /// the cells whose tangential gas velocity a moving wall holds, decision A9), m³ s/kg.
+    beta_gas: [Vec<f64>; 2],
+    /// Solid mobility per axis, likewise.
+    beta_solid: [Vec<f64>; 2],
     /// Drag conductance `V θsθg Kgs` of the momentum update per cell (kg/s per m).
     drag: Vec<f64>,
     /// Kgs the law gave this step, times the coupling factor (for the view).
@@ -265,29 +263,29 @@ struct Mobilities {
 #[derive(Debug)]
 struct ExchangeOut {
     /// Momentum of the burnt mass, `Δm us` (x, y), kg/(m s) per m.
-    burn_px: Vec<f64>,
-    burn_py: Vec<f64>,
-    /// Solid mass after the burn, of the cell's particles (nearest cell), kg/m.
-    ms1t: Vec<f64>,
-    /// Gas mass and temperature after the exchange, kg/m and K.
-    mg1: Vec<f64>,
-    tg1: Vec<f64>,
+    burn_momentum: [Vec<f64>; 2],
+    /// Solid mass after the burn, of the cell's particles (the exchange's cell view), kg/m.
+    solid_mass_near: Vec<f64>,
+    /// Gas mass after the exchange, kg/m.
+    gas_mass: Vec<f64>,
+    /// Gas temperature after the exchange, K.
+    gas_temperature: Vec<f64>,
     /// Smooth solid mass after the burn (the pressure equation's), kg/m.
-    ms1: Vec<f64>,
+    solid_mass: Vec<f64>,
     /// Solid temperature after the exchange, K.
-    ts1: Vec<f64>,
+    solid_temperature: Vec<f64>,
     /// Relaxation coefficient `Ke θs θg V` of the step's end state, W/K per m.
-    kx: Vec<f64>,
-    /// Burnt mass, kg/m, and the reaction rate R, 1/s.
+    relaxation: Vec<f64>,
+    /// Burnt mass, kg/m.
     burnt: Vec<f64>,
+    /// The reaction rate R, 1/s.
     rate: Vec<f64>,
     /// Gas velocity after the burnt mass joined the gas (x, y), m/s.
-    ugx1: Vec<f64>,
-    ugy1: Vec<f64>,
+    gas_velocity: [Vec<f64>; 2],
     /// Energy of the heat sources in the step, J/m.
-    qs: Vec<f64>,
+    source_energy: Vec<f64>,
     /// Ke the law gave this step, times the coupling factor (for the view).
-    ke: Vec<f64>,
+    heat_coefficient: Vec<f64>,
 }
 
 /// Scratch for one step: allocated once, sized by the grid.
@@ -368,31 +366,25 @@ impl Work {
         let c = || vec![0.0; n];
         Self {
             ex: ExchangeOut {
-                burn_px: c(),
-                burn_py: c(),
-                ms1t: c(),
-                mg1: c(),
-                tg1: c(),
-                ms1: c(),
-                ts1: c(),
-                kx: c(),
+                burn_momentum: [c(), c()],
+                solid_mass_near: c(),
+                gas_mass: c(),
+                gas_temperature: c(),
+                solid_mass: c(),
+                solid_temperature: c(),
+                relaxation: c(),
                 burnt: c(),
                 rate: c(),
-                ugx1: c(),
-                ugy1: c(),
-                qs: c(),
-                ke: c(),
+                gas_velocity: [c(), c()],
+                source_energy: c(),
+                heat_coefficient: c(),
             },
             faces: [AxisFluxes::new(nxf), AxisFluxes::new(nyf)],
             mob: Mobilities {
-                uhgx: c(),
-                uhgy: c(),
-                uhsx: c(),
-                uhsy: c(),
-                beta_gx: c(),
-                beta_gy: c(),
-                beta_sx: c(),
-                beta_sy: c(),
+                gas_hat: [c(), c()],
+                solid_hat: [c(), c()],
+                beta_gas: [c(), c()],
+                beta_solid: [c(), c()],
                 drag: c(),
                 kgs: c(),
             },
@@ -492,10 +484,10 @@ impl FaceConstants {
     ) {
         let (uhg_lo, uhg_hi, uhs_lo, uhs_hi, sg_lo, sg_hi, ss_lo, ss_hi) = if axis == 0 {
             (
-                w.mob.uhgx[lo],
-                w.mob.uhgx[hi],
-                w.mob.uhsx[lo],
-                w.mob.uhsx[hi],
+                w.mob.gas_hat[0][lo],
+                w.mob.gas_hat[0][hi],
+                w.mob.solid_hat[0][lo],
+                w.mob.solid_hat[0][hi],
                 w.sqx_g[lo],
                 w.sqx_g[hi],
                 w.sqx_s[lo],
@@ -503,10 +495,10 @@ impl FaceConstants {
             )
         } else {
             (
-                w.mob.uhgy[lo],
-                w.mob.uhgy[hi],
-                w.mob.uhsy[lo],
-                w.mob.uhsy[hi],
+                w.mob.gas_hat[1][lo],
+                w.mob.gas_hat[1][hi],
+                w.mob.solid_hat[1][lo],
+                w.mob.solid_hat[1][hi],
                 w.sqy_g[lo],
                 w.sqy_g[hi],
                 w.sqy_s[lo],
@@ -514,18 +506,18 @@ impl FaceConstants {
             )
         };
         let (bg, bs) = if axis == 0 {
-            (&w.mob.beta_gx, &w.mob.beta_sx)
+            (&w.mob.beta_gas[0], &w.mob.beta_solid[0])
         } else {
-            (&w.mob.beta_gy, &w.mob.beta_sy)
+            (&w.mob.beta_gas[1], &w.mob.beta_solid[1])
         };
         self.bg[f] = 0.5 * (bg[lo] + bg[hi]);
         self.bs[f] = 0.5 * (bs[lo] + bs[hi]);
         self.ug0[f] = 0.5 * (uhg_lo + uhg_hi);
         self.us0[f] = 0.5 * (uhs_lo + uhs_hi);
-        self.qg_lo[f] = w.ex.mg1[lo] / v + if advect2 { 0.5 * sg_lo } else { 0.0 };
-        self.qg_hi[f] = w.ex.mg1[hi] / v - if advect2 { 0.5 * sg_hi } else { 0.0 };
-        self.qs_lo[f] = w.ex.ms1[lo] / v + if advect2 { 0.5 * ss_lo } else { 0.0 };
-        self.qs_hi[f] = w.ex.ms1[hi] / v - if advect2 { 0.5 * ss_hi } else { 0.0 };
+        self.qg_lo[f] = w.ex.gas_mass[lo] / v + if advect2 { 0.5 * sg_lo } else { 0.0 };
+        self.qg_hi[f] = w.ex.gas_mass[hi] / v - if advect2 { 0.5 * sg_hi } else { 0.0 };
+        self.qs_lo[f] = w.ex.solid_mass[lo] / v + if advect2 { 0.5 * ss_lo } else { 0.0 };
+        self.qs_hi[f] = w.ex.solid_mass[hi] / v - if advect2 { 0.5 * ss_hi } else { 0.0 };
         self.rg[f] = 0.5 * (w.rho_g[lo] + w.rho_g[hi]);
         self.rs[f] = 0.5 * (w.rho_s[lo] + w.rho_s[hi]);
     }
@@ -975,7 +967,7 @@ impl Model {
         self.view.drag_coefficient.copy_from_slice(&self.w.mob.kgs);
         self.view
             .heat_exchange_coefficient
-            .copy_from_slice(&self.w.ex.ke);
+            .copy_from_slice(&self.w.ex.heat_coefficient);
         lap(&mut stages.grid_to_particles, &mut clock);
         stages.grid_to_particles -= sec_burn + sec_p2g;
         stages.particle_burn += sec_burn;

@@ -55,8 +55,8 @@ impl Model {
                 self.gas.velocity_y[c] = w.pny[c] / mg;
                 self.gas.temperature[c] = w.tg_new[c];
             } else {
-                self.gas.velocity_x[c] = w.mob.uhsx[c] - w.mob.beta_sx[c] * w.gpx[c];
-                self.gas.velocity_y[c] = w.mob.uhsy[c] - w.mob.beta_sy[c] * w.gpy[c];
+                self.gas.velocity_x[c] = w.mob.solid_hat[0][c] - w.mob.beta_solid[0][c] * w.gpx[c];
+                self.gas.velocity_y[c] = w.mob.solid_hat[1][c] - w.mob.beta_solid[1][c] * w.gpy[c];
                 self.gas.temperature[c] = w.ts_new[c];
             }
             self.gas.pressure[c] = p;
@@ -64,8 +64,8 @@ impl Model {
             // `SolidPressureGradient::Cells` after the pressure too.
             let gx = if cells { w.gpx[c] } else { 0.0 };
             let gy = if cells { w.gpy[c] } else { 0.0 };
-            w.usx[c] = w.mob.uhsx[c] - w.mob.beta_sx[c] * gx;
-            w.usy[c] = w.mob.uhsy[c] - w.mob.beta_sy[c] * gy;
+            w.usx[c] = w.mob.solid_hat[0][c] - w.mob.beta_solid[0][c] * gx;
+            w.usy[c] = w.mob.solid_hat[1][c] - w.mob.beta_solid[1][c] * gy;
         }
         self.face_slip_x.copy_from_slice(&w.faces[0].slip);
         self.face_slip_y.copy_from_slice(&w.faces[1].slip);
@@ -74,7 +74,7 @@ impl Model {
         self.budgets.pressure_work += work_total;
         self.budgets.kinetic_dissipation += diss_total;
         self.budgets.drag_heating += dheat_total;
-        self.budgets.source_energy += w.ex.qs.iter().sum::<f64>();
+        self.budgets.source_energy += w.ex.source_energy.iter().sum::<f64>();
         if !cells {
             self.solid_node_pressure_increments();
         }
@@ -108,10 +108,10 @@ impl Model {
         let x_term = |i: usize, j: usize| -> f64 {
             if i == 0 {
                 let c = g.cell(0, j);
-                left.map_or(0.0, |pb| -mob.beta_sx[c] * (p[c] - pb) / (0.5 * dx))
+                left.map_or(0.0, |pb| -mob.beta_solid[0][c] * (p[c] - pb) / (0.5 * dx))
             } else if i == nx {
                 let c = g.cell(nx - 1, j);
-                right.map_or(0.0, |pb| -mob.beta_sx[c] * (pb - p[c]) / (0.5 * dx))
+                right.map_or(0.0, |pb| -mob.beta_solid[0][c] * (pb - p[c]) / (0.5 * dx))
             } else {
                 -xc.bs[g.xface(i, j)] * (p[g.cell(i, j)] - p[g.cell(i - 1, j)]) / dx
             }
@@ -120,10 +120,10 @@ impl Model {
         let y_term = |i: usize, j: usize| -> f64 {
             if j == 0 {
                 let c = g.cell(i, 0);
-                bottom.map_or(0.0, |pb| -mob.beta_sy[c] * (p[c] - pb) / (0.5 * dy))
+                bottom.map_or(0.0, |pb| -mob.beta_solid[1][c] * (p[c] - pb) / (0.5 * dy))
             } else if j == ny {
                 let c = g.cell(i, ny - 1);
-                top.map_or(0.0, |pb| -mob.beta_sy[c] * (pb - p[c]) / (0.5 * dy))
+                top.map_or(0.0, |pb| -mob.beta_solid[1][c] * (pb - p[c]) / (0.5 * dy))
             } else {
                 -yc.bs[g.yface(i, j)] * (p[g.cell(i, j)] - p[g.cell(i, j - 1)]) / dy
             }
@@ -192,8 +192,8 @@ impl Model {
                 } else {
                     0.0
                 };
-            let dpx = sink.momentum_x[c] - self.w.ex.burn_px[c];
-            let dpy = sink.momentum_y[c] - self.w.ex.burn_py[c];
+            let dpx = sink.momentum_x[c] - self.w.ex.burn_momentum[0][c];
+            let dpy = sink.momentum_y[c] - self.w.ex.burn_momentum[1][c];
             if dm != 0.0 || dh != 0.0 || dpx != 0.0 || dpy != 0.0 {
                 let mg = self.gas.mass[c];
                 let h = mg * m.gas_enthalpy(self.gas.temperature[c]) + dh;

@@ -18,17 +18,17 @@ impl Model {
         // Densities and volume fractions at the old pressure (after exchange).
         for c in 0..g.n_cells() {
             let p = self.gas.pressure[c];
-            w.rho_g[c] = m.gas_density(p, w.ex.tg1[c]);
-            w.hg1[c] = m.gas_enthalpy(w.ex.tg1[c]);
-            w.rho_s[c] = m.solid_density(p, w.ex.ts1[c]);
-            w.theta_g0[c] = (w.ex.mg1[c] / (w.rho_g[c] * v)).clamp(0.0, 1.0);
+            w.rho_g[c] = m.gas_density(p, w.ex.gas_temperature[c]);
+            w.hg1[c] = m.gas_enthalpy(w.ex.gas_temperature[c]);
+            w.rho_s[c] = m.solid_density(p, w.ex.solid_temperature[c]);
+            w.theta_g0[c] = (w.ex.gas_mass[c] / (w.rho_g[c] * v)).clamp(0.0, 1.0);
             // The pressure work of the step heats the gas; the stiff exchange passes
             // the fraction share_s = f Cs/(Cs + Cg), f = 1 − e^{−k Δt (1/Cs + 1/Cg)},
             // to the solid (exact for frozen k: no overshoot, energy conserved).
-            let cs = w.ex.ms1t[c] * m.cp_solid;
-            let cg = w.ex.mg1[c] * m.cp_gas;
-            w.share_s[c] = if cs > 0.0 && cg > 0.0 && w.ex.kx[c] > 0.0 {
-                let f = -(-w.ex.kx[c] * dt * (1.0 / cs + 1.0 / cg)).exp_m1();
+            let cs = w.ex.solid_mass_near[c] * m.cp_solid;
+            let cg = w.ex.gas_mass[c] * m.cp_gas;
+            w.share_s[c] = if cs > 0.0 && cg > 0.0 && w.ex.relaxation[c] > 0.0 {
+                let f = -(-w.ex.relaxation[c] * dt * (1.0 / cs + 1.0 / cg)).exp_m1();
                 f * cs / (cs + cg)
             } else {
                 0.0
@@ -42,7 +42,7 @@ impl Model {
             for j in 0..ny {
                 for i in 0..nx {
                     let c = g.cell(i, j);
-                    let (ux, uy) = (w.ex.ugx1[c], w.ex.ugy1[c]);
+                    let (ux, uy) = (w.ex.gas_velocity[0][c], w.ex.gas_velocity[1][c]);
                     let mut fx = 0.0;
                     let mut fy = 0.0;
                     let nbs = [
@@ -53,8 +53,8 @@ impl Model {
                     ];
                     for (inside, nb, geom, side) in nbs {
                         if inside {
-                            fx += mu * geom * (w.ex.ugx1[nb] - ux);
-                            fy += mu * geom * (w.ex.ugy1[nb] - uy);
+                            fx += mu * geom * (w.ex.gas_velocity[0][nb] - ux);
+                            fy += mu * geom * (w.ex.gas_velocity[1][nb] - uy);
                         } else if let Some((ut, phase)) =
                             self.boundaries.side(side).tangential_velocity_at(self.time)
                         {
@@ -76,13 +76,13 @@ impl Model {
         let floor = MASS_FLOOR * v;
         let fixed = self.params.solid_fixed;
         for c in 0..n {
-            let mg = w.ex.mg1[c];
-            let ms = w.ex.ms1[c];
+            let mg = w.ex.gas_mass[c];
+            let ms = w.ex.solid_mass[c];
             let theta_g = w.theta_g0[c];
             let theta_s = (ms / (w.rho_s[c] * v)).clamp(0.0, 1.0);
             let bg = mg.max(floor) / dt;
-            let ugx = w.ex.ugx1[c] + if mg > floor { dt * w.momx[c] / mg } else { 0.0 };
-            let ugy = w.ex.ugy1[c] + if mg > floor { dt * w.momy[c] / mg } else { 0.0 };
+            let ugx = w.ex.gas_velocity[0][c] + if mg > floor { dt * w.momx[c] / mg } else { 0.0 };
+            let ugy = w.ex.gas_velocity[1][c] + if mg > floor { dt * w.momy[c] / mg } else { 0.0 };
             w.mob.drag[c] = 0.0;
             w.mob.kgs[c] = 0.0;
             // A vanishing solid (θs below VANISHING_FRACTION: the tail of the shape
@@ -94,15 +94,15 @@ impl Model {
             // (A fixed bed keeps its solid at rest whatever its amount, below.)
             if ms <= floor || (!fixed && theta_s < VANISHING_FRACTION) {
                 // No solid: the gas alone; a phantom solid velocity follows the gas.
-                w.mob.uhgx[c] = ugx;
-                w.mob.uhgy[c] = ugy;
+                w.mob.gas_hat[0][c] = ugx;
+                w.mob.gas_hat[1][c] = ugy;
                 let b = v * theta_g / bg;
-                w.mob.beta_gx[c] = b;
-                w.mob.beta_gy[c] = b;
-                w.mob.uhsx[c] = ugx;
-                w.mob.uhsy[c] = ugy;
-                w.mob.beta_sx[c] = b;
-                w.mob.beta_sy[c] = b;
+                w.mob.beta_gas[0][c] = b;
+                w.mob.beta_gas[1][c] = b;
+                w.mob.solid_hat[0][c] = ugx;
+                w.mob.solid_hat[1][c] = ugy;
+                w.mob.beta_solid[0][c] = b;
+                w.mob.beta_solid[1][c] = b;
                 continue;
             }
             let a = ms / dt;
@@ -114,7 +114,7 @@ impl Model {
                 }
             };
             let d = if mg > floor {
-                let t_sel = m.regime_temperature(w.ex.ts1[c], w.ex.tg1[c]);
+                let t_sel = m.regime_temperature(w.ex.solid_temperature[c], w.ex.gas_temperature[c]);
                 let th = theta_g.clamp(1e-12, 1.0);
                 let kgs = self.coupling[c] * m.drag_coefficient(t_sel, th, w.rho_g[c], slip);
                 w.mob.kgs[c] = kgs;
@@ -125,31 +125,31 @@ impl Model {
             w.mob.drag[c] = d;
             if fixed {
                 // A fixed bed: infinite solid inertia.
-                w.mob.uhsx[c] = 0.0;
-                w.mob.uhsy[c] = 0.0;
-                w.mob.beta_sx[c] = 0.0;
-                w.mob.beta_sy[c] = 0.0;
-                w.mob.uhgx[c] = bg * ugx / (bg + d);
-                w.mob.uhgy[c] = bg * ugy / (bg + d);
+                w.mob.solid_hat[0][c] = 0.0;
+                w.mob.solid_hat[1][c] = 0.0;
+                w.mob.beta_solid[0][c] = 0.0;
+                w.mob.beta_solid[1][c] = 0.0;
+                w.mob.gas_hat[0][c] = bg * ugx / (bg + d);
+                w.mob.gas_hat[1][c] = bg * ugy / (bg + d);
                 let b = v * theta_g / (bg + d);
-                w.mob.beta_gx[c] = b;
-                w.mob.beta_gy[c] = b;
+                w.mob.beta_gas[0][c] = b;
+                w.mob.beta_gas[1][c] = b;
                 continue;
             }
             // The 2×2 backward-Euler drag: a (us' − us) = d (ug' − us') − θs V ∂p,
             // bg (ug' − ug) = −d (ug' − us') − θg V ∂p.
             let det = a * bg + d * (a + bg);
             let (usx, usy) = (w.usx[c], w.usy[c]);
-            w.mob.uhsx[c] = ((bg + d) * a * usx + d * bg * ugx) / det;
-            w.mob.uhsy[c] = ((bg + d) * a * usy + d * bg * ugy) / det;
-            w.mob.uhgx[c] = (d * a * usx + (a + d) * bg * ugx) / det;
-            w.mob.uhgy[c] = (d * a * usy + (a + d) * bg * ugy) / det;
+            w.mob.solid_hat[0][c] = ((bg + d) * a * usx + d * bg * ugx) / det;
+            w.mob.solid_hat[1][c] = ((bg + d) * a * usy + d * bg * ugy) / det;
+            w.mob.gas_hat[0][c] = (d * a * usx + (a + d) * bg * ugx) / det;
+            w.mob.gas_hat[1][c] = (d * a * usy + (a + d) * bg * ugy) / det;
             let bs = v * ((bg + d) * theta_s + d * theta_g) / det;
             let bgm = v * (d * theta_s + (a + d) * theta_g) / det;
-            w.mob.beta_sx[c] = bs;
-            w.mob.beta_sy[c] = bs;
-            w.mob.beta_gx[c] = bgm;
-            w.mob.beta_gy[c] = bgm;
+            w.mob.beta_solid[0][c] = bs;
+            w.mob.beta_solid[1][c] = bs;
+            w.mob.beta_gas[0][c] = bgm;
+            w.mob.beta_gas[1][c] = bgm;
         }
         // A moving wall that carries the gas (decision A9): the tangential gas velocity
         // of the first cell layer is the wall's, whatever the pressure gradient and the
@@ -164,29 +164,29 @@ impl Model {
                 continue;
             };
             let c = pc.cell;
-            if !phase.includes_gas() || w.ex.mg1[c] <= floor {
+            if !phase.includes_gas() || w.ex.gas_mass[c] <= floor {
                 continue;
             }
             let (uhg, bgv, uhs, bsv, us) = if pc.axis == 0 {
                 (
-                    &mut w.mob.uhgx,
-                    &mut w.mob.beta_gx,
-                    &mut w.mob.uhsx,
-                    &mut w.mob.beta_sx,
+                    &mut w.mob.gas_hat[0],
+                    &mut w.mob.beta_gas[0],
+                    &mut w.mob.solid_hat[0],
+                    &mut w.mob.beta_solid[0],
                     w.usx[c],
                 )
             } else {
                 (
-                    &mut w.mob.uhgy,
-                    &mut w.mob.beta_gy,
-                    &mut w.mob.uhsy,
-                    &mut w.mob.beta_sy,
+                    &mut w.mob.gas_hat[1],
+                    &mut w.mob.beta_gas[1],
+                    &mut w.mob.solid_hat[1],
+                    &mut w.mob.beta_solid[1],
                     w.usy[c],
                 )
             };
             uhg[c] = u_wall;
             bgv[c] = 0.0;
-            let ms = w.ex.ms1[c];
+            let ms = w.ex.solid_mass[c];
             let theta_s = (ms / (w.rho_s[c] * v)).clamp(0.0, 1.0);
             if ms <= floor || (!fixed && theta_s < VANISHING_FRACTION) {
                 // No solid, or a vanishing one (as in the drag above): it follows the gas.
@@ -213,20 +213,20 @@ impl Model {
                     let c = g.cell(i, j);
                     if i > 0 && i + 1 < nx {
                         w.sqx_g[c] =
-                            van_leer(w.ex.mg1[c] - w.ex.mg1[c - 1], w.ex.mg1[c + 1] - w.ex.mg1[c])
+                            van_leer(w.ex.gas_mass[c] - w.ex.gas_mass[c - 1], w.ex.gas_mass[c + 1] - w.ex.gas_mass[c])
                                 / v;
                         w.sqx_s[c] =
-                            van_leer(w.ex.ms1[c] - w.ex.ms1[c - 1], w.ex.ms1[c + 1] - w.ex.ms1[c])
+                            van_leer(w.ex.solid_mass[c] - w.ex.solid_mass[c - 1], w.ex.solid_mass[c + 1] - w.ex.solid_mass[c])
                                 / v;
                     }
                     if j > 0 && j + 1 < ny {
                         w.sqy_g[c] = van_leer(
-                            w.ex.mg1[c] - w.ex.mg1[c - nx],
-                            w.ex.mg1[c + nx] - w.ex.mg1[c],
+                            w.ex.gas_mass[c] - w.ex.gas_mass[c - nx],
+                            w.ex.gas_mass[c + nx] - w.ex.gas_mass[c],
                         ) / v;
                         w.sqy_s[c] = van_leer(
-                            w.ex.ms1[c] - w.ex.ms1[c - nx],
-                            w.ex.ms1[c + nx] - w.ex.ms1[c],
+                            w.ex.solid_mass[c] - w.ex.solid_mass[c - nx],
+                            w.ex.solid_mass[c + nx] - w.ex.solid_mass[c],
                         ) / v;
                     }
                 }

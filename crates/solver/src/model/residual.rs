@@ -33,10 +33,10 @@ impl Model {
             let pb_ = (j > 0).then(|| &w.p[base - nx..base]);
             let pt_ = (j + 1 < ny).then(|| &w.p[base + nx..base + 2 * nx]);
             let (uhgx, uhgy, beta_gx, beta_gy) = (
-                &w.mob.uhgx[row.clone()],
-                &w.mob.uhgy[row.clone()],
-                &w.mob.beta_gx[row.clone()],
-                &w.mob.beta_gy[row.clone()],
+                &w.mob.gas_hat[0][row.clone()],
+                &w.mob.gas_hat[1][row.clone()],
+                &w.mob.beta_gas[0][row.clone()],
+                &w.mob.beta_gas[1][row.clone()],
             );
             let gpx = &mut w.gpx[row.clone()];
             let gpy = &mut w.gpy[row.clone()];
@@ -290,17 +290,17 @@ impl Model {
             let n = side.outward_normal()[axis];
             let (uhg, uhs, beta_g, beta_s) = if axis == 0 {
                 (
-                    w.mob.uhgx[c],
-                    w.mob.uhsx[c],
-                    w.mob.beta_gx[c],
-                    w.mob.beta_sx[c],
+                    w.mob.gas_hat[0][c],
+                    w.mob.solid_hat[0][c],
+                    w.mob.beta_gas[0][c],
+                    w.mob.beta_solid[0][c],
                 )
             } else {
                 (
-                    w.mob.uhgy[c],
-                    w.mob.uhsy[c],
-                    w.mob.beta_gy[c],
-                    w.mob.beta_sy[c],
+                    w.mob.gas_hat[1][c],
+                    w.mob.solid_hat[1][c],
+                    w.mob.beta_gas[1][c],
+                    w.mob.beta_solid[1][c],
                 )
             };
             // Outward normal velocities; the boundary pressure sits on the face, half a
@@ -314,10 +314,10 @@ impl Model {
             let held = b.solid_held(side);
             let us = if held { 0.0 } else { n * uhs - beta_s * dpn };
             let (qg, hg) = if ug >= 0.0 {
-                (w.ex.mg1[c] / v, w.hg1[c])
+                (w.ex.gas_mass[c] / v, w.hg1[c])
             } else {
                 // Inflow takes the boundary state at the cell's gas fraction.
-                let theta = if w.ex.mg1[c] > floor {
+                let theta = if w.ex.gas_mass[c] > floor {
                     w.theta_g0[c]
                 } else {
                     1.0
@@ -327,7 +327,7 @@ impl Model {
                     m.gas_enthalpy(temperature),
                 )
             };
-            let qs = if us >= 0.0 { w.ex.ms1[c] / v } else { 0.0 };
+            let qs = if us >= 0.0 { w.ex.solid_mass[c] / v } else { 0.0 };
             let fg = area * ug * qg;
             let fs = area * us * qs;
             let solid_coef = if held { 0.0 } else { beta_s * qs / w.rho_s[c] };
@@ -383,28 +383,28 @@ impl Model {
                 &w.faces[1].gas_kinetic[brow.clone()],
                 &w.faces[1].gas_kinetic[trow.clone()],
             );
-            let mg1 = &w.ex.mg1[row.clone()];
-            let ms1 = &w.ex.ms1[row.clone()];
+            let mg1 = &w.ex.gas_mass[row.clone()];
+            let ms1 = &w.ex.solid_mass[row.clone()];
             let p = &w.p[row.clone()];
-            let uhgx = &w.mob.uhgx[row.clone()];
-            let uhgy = &w.mob.uhgy[row.clone()];
-            let beta_gx = &w.mob.beta_gx[row.clone()];
-            let beta_gy = &w.mob.beta_gy[row.clone()];
-            let uhsx = &w.mob.uhsx[row.clone()];
-            let uhsy = &w.mob.uhsy[row.clone()];
-            let beta_sx = &w.mob.beta_sx[row.clone()];
-            let beta_sy = &w.mob.beta_sy[row.clone()];
+            let uhgx = &w.mob.gas_hat[0][row.clone()];
+            let uhgy = &w.mob.gas_hat[1][row.clone()];
+            let beta_gx = &w.mob.beta_gas[0][row.clone()];
+            let beta_gy = &w.mob.beta_gas[1][row.clone()];
+            let uhsx = &w.mob.solid_hat[0][row.clone()];
+            let uhsy = &w.mob.solid_hat[1][row.clone()];
+            let beta_sx = &w.mob.beta_solid[0][row.clone()];
+            let beta_sy = &w.mob.beta_solid[1][row.clone()];
             let drag = &w.mob.drag[row.clone()];
             let gpx = &w.gpx[row.clone()];
             let gpy = &w.gpy[row.clone()];
-            let ugx1 = &w.ex.ugx1[row.clone()];
-            let ugy1 = &w.ex.ugy1[row.clone()];
+            let ugx1 = &w.ex.gas_velocity[0][row.clone()];
+            let ugy1 = &w.ex.gas_velocity[1][row.clone()];
             let theta_g0 = &w.theta_g0[row.clone()];
             let hg1 = &w.hg1[row.clone()];
             let share_s = &w.share_s[row.clone()];
-            let ts1 = &w.ex.ts1[row.clone()];
-            let ms1t = &w.ex.ms1t[row.clone()];
-            let tg1 = &w.ex.tg1[row.clone()];
+            let ts1 = &w.ex.solid_temperature[row.clone()];
+            let ms1t = &w.ex.solid_mass_near[row.clone()];
+            let tg1 = &w.ex.gas_temperature[row.clone()];
             let jdiag = &w.jdiag[row.clone()];
             let p0s = &self.gas.pressure[row.clone()];
             let pnx_o = &mut w.pnx[row.clone()];
