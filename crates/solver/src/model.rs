@@ -288,6 +288,91 @@ struct ExchangeOut {
     heat_coefficient: Vec<f64>,
 }
 
+/// The solid as the cells see it (stage 1 of the step), and the cell velocity of the
+/// nodal prediction u* (stage 3).
+#[derive(Debug)]
+struct SolidCells {
+    /// Smooth (node → cell) solid mass, kg/m: the volume fraction's and the drag's.
+    mass: Vec<f64>,
+    /// The exchange's cell view of the particles' mass (nearest cell or overlap), kg/m.
+    mass_near: Vec<f64>,
+    /// The solid temperature the exchange sees, K.
+    temperature: Vec<f64>,
+    /// Smooth solid velocity (x, y), after stage 3 that of u*, m/s.
+    velocity: [Vec<f64>; 2],
+}
+
+/// Per-step constants of the cells, evaluated once before the outer iterations.
+#[derive(Debug)]
+struct StepCells {
+    /// Gas and solid density at the start pressure and the exchange's temperatures, kg/m³.
+    rho_gas: Vec<f64>,
+    rho_solid: Vec<f64>,
+    /// Gas volume fraction after the exchange, at the start pressure.
+    theta_gas: Vec<f64>,
+    /// Gas specific enthalpy after the exchange, J/kg.
+    gas_enthalpy: Vec<f64>,
+    /// The share `s` of the compression work and the dissipated kinetic energy that goes
+    /// to the solid (stage 6).
+    solid_share: Vec<f64>,
+    /// The gas viscous force `F_visc` (x, y), N/m per m.
+    viscous_force: [Vec<f64>; 2],
+    /// Limited slopes of the gas and solid densities per axis (van Leer; zero with upwind).
+    slope_gas: [Vec<f64>; 2],
+    slope_solid: [Vec<f64>; 2],
+    /// Relative velocity the exchange laws see per cell (decision A17), m/s.
+    slip: Vec<f64>,
+}
+
+/// The end-of-step state one trial pressure gives (stages 5–6), and the Newton system's
+/// right-hand side.
+#[derive(Debug)]
+struct Trial {
+    /// The trial pressure, Pa.
+    pressure: Vec<f64>,
+    /// Its cell-centred gradient (x, y), Pa/m.
+    grad_p: [Vec<f64>; 2],
+    /// The Lagrangian gas velocity `û_g − β_g ∇p` (x, y), m/s, and its kinetic energy per
+    /// mass, J/kg.
+    gas_velocity: [Vec<f64>; 2],
+    gas_kinetic: Vec<f64>,
+    /// End-of-step gas mass, kg/m, gas enthalpy, J/m, solid mass, kg/m.
+    gas_mass: Vec<f64>,
+    gas_enthalpy: Vec<f64>,
+    solid_mass: Vec<f64>,
+    /// End-of-step gas and solid temperatures, K.
+    gas_temperature: Vec<f64>,
+    solid_temperature: Vec<f64>,
+    /// The volume residual `G_c`, m³/m.
+    residual: Vec<f64>,
+    /// The Newton step's right-hand side and solution.
+    newton_rhs: Vec<f64>,
+    /// Diagonal terms of the Jacobian from the pressure sides.
+    jacobian_diagonal: Vec<f64>,
+    /// End-of-step gas momentum `P'` (x, y), kg/s.
+    gas_momentum: [Vec<f64>; 2],
+    /// Compression work `W` and dissipated kinetic energy `K` of the step (A10), J/m.
+    work: Vec<f64>,
+    dissipation: Vec<f64>,
+    /// The drag heat of the step, J/m.
+    drag_heat: Vec<f64>,
+    /// Gas mass and enthalpy that leave through the pressure sides per unit time (this
+    /// evaluation), kg/s and W per m.
+    outflow_gas: f64,
+    outflow_enthalpy: f64,
+}
+
+/// The cells of the step's largest changes, for the Δt limits (stage 9).
+#[derive(Debug)]
+struct LimitCells {
+    /// Largest scaled temperature change of the step, and its cell.
+    max_dtemp: f64,
+    dtemp_cell: usize,
+    /// Cells of the largest pressure change and burnt fraction.
+    dp_cell: usize,
+    burn_cell: usize,
+}
+
 /// Scratch for one step: allocated once, sized by the grid.
 #[derive(Debug)]
 struct Work {
@@ -297,65 +382,24 @@ struct Work {
     faces: FaceFluxes,
     /// The drag stage's result (stage 4).
     mob: Mobilities,
-    // cells
-    ms: Vec<f64>,
-    ulx: Vec<f64>,
-    uly: Vec<f64>,
-    kel: Vec<f64>,
-    hg1: Vec<f64>,
-    mst: Vec<f64>,
-    ts: Vec<f64>,
-    usx: Vec<f64>,
-    usy: Vec<f64>,
+    /// The solid as the cells see it at the start of the step (stage 1) and its predicted
+    /// velocity (stage 3).
+    solid: SolidCells,
+    /// Per-step constants of the cells (stages 3–4).
+    cell: StepCells,
+    /// The state of the outer iteration's trial pressure (stages 5–6).
+    trial: Trial,
     /// The pressure's part of the solid's nodal velocity increment
-    /// ([`SolidPressureGradient::Faces`]), per node.
-    node_dpx: Vec<f64>,
-    node_dpy: Vec<f64>,
-    ts_new: Vec<f64>,
-    share_s: Vec<f64>,
-    theta_g0: Vec<f64>,
-    rho_g: Vec<f64>,
-    rho_s: Vec<f64>,
-    /// Relative velocity the exchange laws see per cell (decision A17), m/s.
-    slip: Vec<f64>,
-    p: Vec<f64>,
-    gpx: Vec<f64>,
-    gpy: Vec<f64>,
-    mg_new: Vec<f64>,
-    hg_new: Vec<f64>,
-    ms_new: Vec<f64>,
-    tg_new: Vec<f64>,
-    resid: Vec<f64>,
-    rhs: Vec<f64>,
-    momx: Vec<f64>,
-    momy: Vec<f64>,
-    sqx_g: Vec<f64>,
-    sqy_g: Vec<f64>,
-    sqx_s: Vec<f64>,
-    sqy_s: Vec<f64>,
-    jdiag: Vec<f64>,
-    // faces (x then y): mass flux (kg/s per m), enthalpy flux, momentum fluxes,
-    // solid mass flux
-    pnx: Vec<f64>,
-    pny: Vec<f64>,
-    work: Vec<f64>,
-    diss: Vec<f64>,
-    /// The drag heat of the step (J/m).
-    dheat: Vec<f64>,
+    /// ([`SolidPressureGradient::Faces`]), per node, x and y.
+    node_dp: [Vec<f64>; 2],
+    /// Where the step's changes were largest (stage 9).
+    limits: LimitCells,
     // Per-step constants of the interior faces (x-faces then y-faces, grid face
     // indexing), the same expressions the face flux evaluates, hoisted out of the outer
     // iterations: mean mobilities, mean predicted velocities, the upwind densities of
     // either side, mean densities.
     xc: FaceConstants,
     yc: FaceConstants,
-    // boundary outflow of this evaluation
-    out_gas: f64,
-    out_enthalpy: f64,
-    max_dtemp: f64,
-    /// Cells of the largest temperature change, pressure change and burnt fraction.
-    dtemp_cell: usize,
-    dp_cell: usize,
-    burn_cell: usize,
 }
 
 impl Work {
@@ -388,52 +432,52 @@ impl Work {
                 drag: c(),
                 kgs: c(),
             },
-            ms: c(),
-            ulx: c(),
-            uly: c(),
-            kel: c(),
-            hg1: c(),
-            mst: c(),
-            ts: c(),
-            usx: c(),
-            usy: c(),
-            node_dpx: vec![0.0; grid.n_nodes()],
-            node_dpy: vec![0.0; grid.n_nodes()],
-            ts_new: c(),
-            share_s: c(),
-            theta_g0: c(),
-            rho_g: c(),
-            rho_s: c(),
-            slip: c(),
-            p: c(),
-            gpx: c(),
-            gpy: c(),
-            mg_new: c(),
-            hg_new: c(),
-            ms_new: c(),
-            tg_new: c(),
-            resid: c(),
-            rhs: c(),
-            momx: c(),
-            momy: c(),
-            sqx_g: c(),
-            sqy_g: c(),
-            sqx_s: c(),
-            sqy_s: c(),
-            jdiag: c(),
-            pnx: c(),
-            pny: c(),
-            work: c(),
-            diss: c(),
-            dheat: c(),
+            solid: SolidCells {
+                mass: c(),
+                mass_near: c(),
+                temperature: c(),
+                velocity: [c(), c()],
+            },
+            cell: StepCells {
+                rho_gas: c(),
+                rho_solid: c(),
+                theta_gas: c(),
+                gas_enthalpy: c(),
+                solid_share: c(),
+                viscous_force: [c(), c()],
+                slope_gas: [c(), c()],
+                slope_solid: [c(), c()],
+                slip: c(),
+            },
+            trial: Trial {
+                pressure: c(),
+                grad_p: [c(), c()],
+                gas_velocity: [c(), c()],
+                gas_kinetic: c(),
+                gas_mass: c(),
+                gas_enthalpy: c(),
+                solid_mass: c(),
+                gas_temperature: c(),
+                solid_temperature: c(),
+                residual: c(),
+                newton_rhs: c(),
+                jacobian_diagonal: c(),
+                gas_momentum: [c(), c()],
+                work: c(),
+                dissipation: c(),
+                drag_heat: c(),
+                outflow_gas: 0.0,
+                outflow_enthalpy: 0.0,
+            },
+            node_dp: [vec![0.0; grid.n_nodes()], vec![0.0; grid.n_nodes()]],
+            limits: LimitCells {
+                max_dtemp: 0.0,
+                dtemp_cell: 0,
+                dp_cell: 0,
+                burn_cell: 0,
+            },
             xc: FaceConstants::new(nxf),
             yc: FaceConstants::new(nyf),
-            out_gas: 0.0,
-            out_enthalpy: 0.0,
-            max_dtemp: 0.0,
-            dtemp_cell: 0,
-            dp_cell: 0,
-            burn_cell: 0,
         }
     }
 }
@@ -488,10 +532,10 @@ impl FaceConstants {
                 w.mob.gas_hat[0][hi],
                 w.mob.solid_hat[0][lo],
                 w.mob.solid_hat[0][hi],
-                w.sqx_g[lo],
-                w.sqx_g[hi],
-                w.sqx_s[lo],
-                w.sqx_s[hi],
+                w.cell.slope_gas[0][lo],
+                w.cell.slope_gas[0][hi],
+                w.cell.slope_solid[0][lo],
+                w.cell.slope_solid[0][hi],
             )
         } else {
             (
@@ -499,10 +543,10 @@ impl FaceConstants {
                 w.mob.gas_hat[1][hi],
                 w.mob.solid_hat[1][lo],
                 w.mob.solid_hat[1][hi],
-                w.sqy_g[lo],
-                w.sqy_g[hi],
-                w.sqy_s[lo],
-                w.sqy_s[hi],
+                w.cell.slope_gas[1][lo],
+                w.cell.slope_gas[1][hi],
+                w.cell.slope_solid[1][lo],
+                w.cell.slope_solid[1][hi],
             )
         };
         let (bg, bs) = if axis == 0 {
@@ -518,8 +562,8 @@ impl FaceConstants {
         self.qg_hi[f] = w.ex.gas_mass[hi] / v - if advect2 { 0.5 * sg_hi } else { 0.0 };
         self.qs_lo[f] = w.ex.solid_mass[lo] / v + if advect2 { 0.5 * ss_lo } else { 0.0 };
         self.qs_hi[f] = w.ex.solid_mass[hi] / v - if advect2 { 0.5 * ss_hi } else { 0.0 };
-        self.rg[f] = 0.5 * (w.rho_g[lo] + w.rho_g[hi]);
-        self.rs[f] = 0.5 * (w.rho_s[lo] + w.rho_s[hi]);
+        self.rg[f] = 0.5 * (w.cell.rho_gas[lo] + w.cell.rho_gas[hi]);
+        self.rs[f] = 0.5 * (w.cell.rho_solid[lo] + w.cell.rho_solid[hi]);
     }
 }
 
@@ -800,17 +844,16 @@ impl Model {
     }
 
     /// Recomputes the derived cell view and the budgets from the state, and the cells'
-    /// exchange slip (`w.slip`, A17) that the next step uses.
+    /// exchange slip (`w.cell.slip`, A17) that the next step uses.
     fn refresh_view(&mut self) {
         let v = self.grid.cell_volume();
         let m = self.material;
         self.solid.gather(
             &self.grid,
-            &mut self.w.ms,
-            &mut self.w.mst,
-            &mut self.w.ts,
-            &mut self.w.usx,
-            &mut self.w.usy,
+            &mut self.w.solid.mass,
+            &mut self.w.solid.mass_near,
+            &mut self.w.solid.temperature,
+            &mut self.w.solid.velocity,
         );
         let mut ke = 0.0;
         let mut gas_mass = 0.0;
@@ -819,8 +862,8 @@ impl Model {
             let p = self.gas.pressure[c];
             let tg = self.gas.temperature[c];
             let mg = self.gas.mass[c];
-            let ts = if self.w.mst[c] > 0.0 || self.w.ms[c] > 0.0 {
-                self.w.ts[c]
+            let ts = if self.w.solid.mass_near[c] > 0.0 || self.w.solid.mass[c] > 0.0 {
+                self.w.solid.temperature[c]
             } else {
                 tg
             };
@@ -829,9 +872,9 @@ impl Model {
             self.view.density_gas[c] = rg;
             self.view.density_solid[c] = m.solid_density(p, ts);
             self.view.temperature_solid[c] = ts;
-            self.view.solid_mass[c] = self.w.ms[c];
-            self.view.velocity_solid_x[c] = self.w.usx[c];
-            self.view.velocity_solid_y[c] = self.w.usy[c];
+            self.view.solid_mass[c] = self.w.solid.mass[c];
+            self.view.velocity_solid_x[c] = self.w.solid.velocity[0][c];
+            self.view.velocity_solid_y[c] = self.w.solid.velocity[1][c];
             gas_h += mg * m.gas_enthalpy(tg);
             let (ux, uy) = (self.gas.velocity_x[c], self.gas.velocity_y[c]);
             ke += 0.5 * mg * (ux * ux + uy * uy);
@@ -840,12 +883,13 @@ impl Model {
         match self.params.exchange_slip {
             ExchangeSlip::Faces => {
                 self.cell_slip();
-                self.view.exchange_slip.copy_from_slice(&self.w.slip);
+                self.view.exchange_slip.copy_from_slice(&self.w.cell.slip);
             }
             ExchangeSlip::CellMean => {
                 for c in 0..self.grid.n_cells() {
-                    self.view.exchange_slip[c] = (self.gas.velocity_x[c] - self.w.usx[c])
-                        .hypot(self.gas.velocity_y[c] - self.w.usy[c]);
+                    self.view.exchange_slip[c] = (self.gas.velocity_x[c]
+                        - self.w.solid.velocity[0][c])
+                        .hypot(self.gas.velocity_y[c] - self.w.solid.velocity[1][c]);
                 }
             }
         }
@@ -901,16 +945,15 @@ impl Model {
         self.solid.particles_to_grid(&self.grid);
         self.solid.gather(
             &self.grid,
-            &mut self.w.ms,
-            &mut self.w.mst,
-            &mut self.w.ts,
-            &mut self.w.usx,
-            &mut self.w.usy,
+            &mut self.w.solid.mass,
+            &mut self.w.solid.mass_near,
+            &mut self.w.solid.temperature,
+            &mut self.w.solid.velocity,
         );
         lap(&mut stages.particles_to_grid, &mut clock);
 
         // 2. Cell-local exchange, reaction and heat sources at the old pressure, with the
-        //    slip of the last step's faces (A17; `w.slip`, kept by `refresh_view`).
+        //    slip of the last step's faces (A17; `w.cell.slip`, kept by `refresh_view`).
         self.exchange(dt)?;
         lap(&mut stages.exchange, &mut clock);
 
@@ -922,8 +965,7 @@ impl Model {
                 &self.boundaries,
                 dt,
                 self.time,
-                &mut self.w.usx,
-                &mut self.w.usy,
+                &mut self.w.solid.velocity,
                 self.params.solid_fixed,
                 self.params.solid_tolerance,
                 self.params.solid_max_iterations,

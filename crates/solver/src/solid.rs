@@ -220,9 +220,9 @@ impl SolidPhase {
         ms: &mut [f64],
         mst: &mut [f64],
         ts: &mut [f64],
-        usx: &mut [f64],
-        usy: &mut [f64],
+        velocity: &mut [Vec<f64>; 2],
     ) {
+        let [usx, usy] = velocity;
         self.particles_to_grid(grid);
         for c in 0..grid.n_cells() {
             let m = self.cells.mass[c];
@@ -262,12 +262,12 @@ impl SolidPhase {
         boundaries: &Boundaries,
         dt: f64,
         time: f64,
-        usx: &mut [f64],
-        usy: &mut [f64],
+        velocity: &mut [Vec<f64>; 2],
         fixed: bool,
         tolerance: f64,
         max_iterations: usize,
     ) -> Result<usize, SolveInfo> {
+        let [usx, usy] = velocity;
         if self.is_empty() {
             return Ok(0);
         }

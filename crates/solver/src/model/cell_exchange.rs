@@ -22,7 +22,7 @@ impl Model {
                     self.face_slip_y[g.yface(i, j)],
                     self.face_slip_y[g.yface(i, j + 1)],
                 );
-                self.w.slip[g.cell(i, j)] =
+                self.w.cell.slip[g.cell(i, j)] =
                     (0.5 * (wl * wl + wr * wr) + 0.5 * (wb * wb + wt * wt)).sqrt();
             }
         }
@@ -35,26 +35,26 @@ impl Model {
         let w = &mut self.w;
         let scale = m.gas_constant_molar / m.activation_energy;
         let t_floor = m.t_reference;
-        w.max_dtemp = 0.0;
+        w.limits.max_dtemp = 0.0;
         let [burn_px_, burn_py_] = &mut w.ex.burn_momentum;
         let (burn_px_, burn_py_) = (&mut burn_px_[..n], &mut burn_py_[..n]);
         let burnt_ = &mut w.ex.burnt[..n];
         let kx_ = &mut w.ex.relaxation[..n];
         let ke_ = &mut w.ex.heat_coefficient[..n];
         let mg1_ = &mut w.ex.gas_mass[..n];
-        let ms_ = &w.ms[..n];
+        let ms_ = &w.solid.mass[..n];
         let ms1_ = &mut w.ex.solid_mass[..n];
         let ms1t_ = &mut w.ex.solid_mass_near[..n];
-        let mst_ = &w.mst[..n];
+        let mst_ = &w.solid.mass_near[..n];
         let qs_ = &mut w.ex.source_energy[..n];
         let rate_ = &mut w.ex.rate[..n];
         let tg1_ = &mut w.ex.gas_temperature[..n];
-        let ts_ = &w.ts[..n];
+        let ts_ = &w.solid.temperature[..n];
         let ts1_ = &mut w.ex.solid_temperature[..n];
         let [ugx1_, ugy1_] = &mut w.ex.gas_velocity;
         let (ugx1_, ugy1_) = (&mut ugx1_[..n], &mut ugy1_[..n]);
-        let usx_ = &w.usx[..n];
-        let usy_ = &w.usy[..n];
+        let usx_ = &w.solid.velocity[0][..n];
+        let usy_ = &w.solid.velocity[1][..n];
         for c in 0..n {
             let p = self.gas.pressure[c];
             let mg = self.gas.mass[c];
@@ -95,7 +95,7 @@ impl Model {
                 continue;
             }
             let slip = match self.params.exchange_slip {
-                ExchangeSlip::Faces => w.slip[c],
+                ExchangeSlip::Faces => w.cell.slip[c],
                 ExchangeSlip::CellMean => ((self.gas.velocity_x[c] - usx_[c]).powi(2)
                     + (self.gas.velocity_y[c] - usy_[c]).powi(2))
                 .sqrt(),
@@ -193,16 +193,16 @@ impl Model {
             // (otherwise the gas left in a fully compacted corner cell drives Δt to 0).
             if ms_ex > 0.0 && theta_s.min(out.theta_s) >= VANISHING_FRACTION {
                 let r = rel(out.solid_temperature, ts);
-                if r > w.max_dtemp {
-                    w.max_dtemp = r;
-                    w.dtemp_cell = c;
+                if r > w.limits.max_dtemp {
+                    w.limits.max_dtemp = r;
+                    w.limits.dtemp_cell = c;
                 }
             }
             if mg > 0.0 && theta_g.min(out.theta_g) >= VANISHING_FRACTION {
                 let r = rel(out.gas_temperature, tg);
-                if r > w.max_dtemp {
-                    w.max_dtemp = r;
-                    w.dtemp_cell = c;
+                if r > w.limits.max_dtemp {
+                    w.limits.max_dtemp = r;
+                    w.limits.dtemp_cell = c;
                 }
             }
             qs_[c] = out.source_energy;

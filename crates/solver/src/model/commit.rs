@@ -16,15 +16,15 @@ impl Model {
                 quantity,
                 value,
             };
-            if w.mg_new[c] < -floor {
-                return Err(err(Quantity::GasMass, w.mg_new[c]));
+            if w.trial.gas_mass[c] < -floor {
+                return Err(err(Quantity::GasMass, w.trial.gas_mass[c]));
             }
-            if w.mg_new[c] > floor {
-                let tg = w.tg_new[c];
+            if w.trial.gas_mass[c] > floor {
+                let tg = w.trial.gas_temperature[c];
                 if !(tg.is_finite() && tg > 0.0) {
                     return Err(err(Quantity::GasTemperature, tg));
                 }
-                let theta = w.mg_new[c] / (m.gas_density(w.p[c], tg) * v);
+                let theta = w.trial.gas_mass[c] / (m.gas_density(w.trial.pressure[c], tg) * v);
                 if !(-1e-9..=1.0 + 1e-9).contains(&theta) {
                     return Err(err(Quantity::GasFraction, theta));
                 }
@@ -44,33 +44,35 @@ impl Model {
         let mut diss_total = 0.0;
         let mut dheat_total = 0.0;
         for c in 0..g.n_cells() {
-            let p = w.p[c];
-            work_total += w.work[c];
-            diss_total += w.diss[c];
-            dheat_total += w.dheat[c];
-            let mg = w.mg_new[c].max(0.0);
+            let p = w.trial.pressure[c];
+            work_total += w.trial.work[c];
+            diss_total += w.trial.dissipation[c];
+            dheat_total += w.trial.drag_heat[c];
+            let mg = w.trial.gas_mass[c].max(0.0);
             self.gas.mass[c] = mg;
             if mg > floor {
-                self.gas.velocity_x[c] = w.pnx[c] / mg;
-                self.gas.velocity_y[c] = w.pny[c] / mg;
-                self.gas.temperature[c] = w.tg_new[c];
+                self.gas.velocity_x[c] = w.trial.gas_momentum[0][c] / mg;
+                self.gas.velocity_y[c] = w.trial.gas_momentum[1][c] / mg;
+                self.gas.temperature[c] = w.trial.gas_temperature[c];
             } else {
-                self.gas.velocity_x[c] = w.mob.solid_hat[0][c] - w.mob.beta_solid[0][c] * w.gpx[c];
-                self.gas.velocity_y[c] = w.mob.solid_hat[1][c] - w.mob.beta_solid[1][c] * w.gpy[c];
-                self.gas.temperature[c] = w.ts_new[c];
+                self.gas.velocity_x[c] =
+                    w.mob.solid_hat[0][c] - w.mob.beta_solid[0][c] * w.trial.grad_p[0][c];
+                self.gas.velocity_y[c] =
+                    w.mob.solid_hat[1][c] - w.mob.beta_solid[1][c] * w.trial.grad_p[1][c];
+                self.gas.temperature[c] = w.trial.solid_temperature[c];
             }
             self.gas.pressure[c] = p;
             // Solid cell velocity for the nodes: after drag, and with
             // `SolidPressureGradient::Cells` after the pressure too.
-            let gx = if cells { w.gpx[c] } else { 0.0 };
-            let gy = if cells { w.gpy[c] } else { 0.0 };
-            w.usx[c] = w.mob.solid_hat[0][c] - w.mob.beta_solid[0][c] * gx;
-            w.usy[c] = w.mob.solid_hat[1][c] - w.mob.beta_solid[1][c] * gy;
+            let gx = if cells { w.trial.grad_p[0][c] } else { 0.0 };
+            let gy = if cells { w.trial.grad_p[1][c] } else { 0.0 };
+            w.solid.velocity[0][c] = w.mob.solid_hat[0][c] - w.mob.beta_solid[0][c] * gx;
+            w.solid.velocity[1][c] = w.mob.solid_hat[1][c] - w.mob.beta_solid[1][c] * gy;
         }
         self.face_slip_x.copy_from_slice(&w.faces[0].slip);
         self.face_slip_y.copy_from_slice(&w.faces[1].slip);
-        self.budgets.gas_outflow += dt * w.out_gas;
-        self.budgets.enthalpy_outflow += dt * w.out_enthalpy;
+        self.budgets.gas_outflow += dt * w.trial.outflow_gas;
+        self.budgets.enthalpy_outflow += dt * w.trial.outflow_enthalpy;
         self.budgets.pressure_work += work_total;
         self.budgets.kinetic_dissipation += diss_total;
         self.budgets.drag_heating += dheat_total;
@@ -103,7 +105,7 @@ impl Model {
             open(Side::Bottom),
             open(Side::Top),
         );
-        let (p, mob, xc, yc) = (&w.p, &w.mob, &w.xc, &w.yc);
+        let (p, mob, xc, yc) = (&w.trial.pressure, &w.mob, &w.xc, &w.yc);
         // x-face (i, j), between cells (i − 1, j) and (i, j).
         let x_term = |i: usize, j: usize| -> f64 {
             if i == 0 {
@@ -139,11 +141,11 @@ impl Model {
                 // The faces on the line x = i·Δx ending at the node: rows j − 1 and j.
                 let below = (j > 0).then(|| x_term(i, j - 1));
                 let above = (j < ny).then(|| x_term(i, j));
-                w.node_dpx[n] = mean(below, above);
+                w.node_dp[0][n] = mean(below, above);
                 // The faces on the line y = j·Δy: columns i − 1 and i.
                 let west = (i > 0).then(|| y_term(i - 1, j));
                 let east = (i < nx).then(|| y_term(i, j));
-                w.node_dpy[n] = mean(west, east);
+                w.node_dp[1][n] = mean(west, east);
             }
         }
     }
@@ -161,15 +163,15 @@ impl Model {
             &self.material,
             dt,
             self.time,
-            &w.ms,
-            &w.mst,
+            &w.solid.mass,
+            &w.solid.mass_near,
             &w.ex.burnt,
-            &w.ts,
-            &w.ts_new,
-            &w.usx,
-            &w.usy,
+            &w.solid.temperature,
+            &w.trial.solid_temperature,
+            &w.solid.velocity[0],
+            &w.solid.velocity[1],
             (self.params.solid_pressure_gradient == SolidPressureGradient::Faces)
-                .then_some((&w.node_dpx[..], &w.node_dpy[..])),
+                .then_some((&w.node_dp[0][..], &w.node_dp[1][..])),
             &self.gas.pressure,
             self.params.solid_fixed,
             self.params.smooth_solid_exchange,
@@ -188,7 +190,7 @@ impl Model {
             // particles actually gave up beyond `burnt` at the new temperature.
             let dh = sink.enthalpy[c]
                 - if self.w.ex.burnt[c] > 0.0 {
-                    self.w.ex.burnt[c] * m.solid_enthalpy(self.w.ts_new[c])
+                    self.w.ex.burnt[c] * m.solid_enthalpy(self.w.trial.solid_temperature[c])
                 } else {
                     0.0
                 };
@@ -215,7 +217,7 @@ impl Model {
                     // kg/m at −5.4 K once) cannot hold the rounding difference: it takes
                     // the solid's state, as in `commit_gas`.
                     self.gas.mass[c] = mg1;
-                    self.gas.temperature[c] = self.w.ts_new[c];
+                    self.gas.temperature[c] = self.w.trial.solid_temperature[c];
                 }
             }
         }

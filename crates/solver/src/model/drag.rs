@@ -18,16 +18,16 @@ impl Model {
         // Densities and volume fractions at the old pressure (after exchange).
         for c in 0..g.n_cells() {
             let p = self.gas.pressure[c];
-            w.rho_g[c] = m.gas_density(p, w.ex.gas_temperature[c]);
-            w.hg1[c] = m.gas_enthalpy(w.ex.gas_temperature[c]);
-            w.rho_s[c] = m.solid_density(p, w.ex.solid_temperature[c]);
-            w.theta_g0[c] = (w.ex.gas_mass[c] / (w.rho_g[c] * v)).clamp(0.0, 1.0);
+            w.cell.rho_gas[c] = m.gas_density(p, w.ex.gas_temperature[c]);
+            w.cell.gas_enthalpy[c] = m.gas_enthalpy(w.ex.gas_temperature[c]);
+            w.cell.rho_solid[c] = m.solid_density(p, w.ex.solid_temperature[c]);
+            w.cell.theta_gas[c] = (w.ex.gas_mass[c] / (w.cell.rho_gas[c] * v)).clamp(0.0, 1.0);
             // The pressure work of the step heats the gas; the stiff exchange passes
             // the fraction share_s = f Cs/(Cs + Cg), f = 1 − e^{−k Δt (1/Cs + 1/Cg)},
             // to the solid (exact for frozen k: no overshoot, energy conserved).
             let cs = w.ex.solid_mass_near[c] * m.cp_solid;
             let cg = w.ex.gas_mass[c] * m.cp_gas;
-            w.share_s[c] = if cs > 0.0 && cg > 0.0 && w.ex.relaxation[c] > 0.0 {
+            w.cell.solid_share[c] = if cs > 0.0 && cg > 0.0 && w.ex.relaxation[c] > 0.0 {
                 let f = -(-w.ex.relaxation[c] * dt * (1.0 / cs + 1.0 / cg)).exp_m1();
                 f * cs / (cs + cg)
             } else {
@@ -35,8 +35,8 @@ impl Model {
             };
         }
         // Viscous force of the gas, θg μ ∇²u (per cell, N/m), into momx/momy.
-        w.momx.fill(0.0);
-        w.momy.fill(0.0);
+        w.cell.viscous_force[0].fill(0.0);
+        w.cell.viscous_force[1].fill(0.0);
         if self.params.gas_viscosity {
             let mu = m.mu_gas;
             for j in 0..ny {
@@ -68,8 +68,8 @@ impl Model {
                             }
                         }
                     }
-                    w.momx[c] = w.theta_g0[c] * fx;
-                    w.momy[c] = w.theta_g0[c] * fy;
+                    w.cell.viscous_force[0][c] = w.cell.theta_gas[c] * fx;
+                    w.cell.viscous_force[1][c] = w.cell.theta_gas[c] * fy;
                 }
             }
         }
@@ -78,11 +78,21 @@ impl Model {
         for c in 0..n {
             let mg = w.ex.gas_mass[c];
             let ms = w.ex.solid_mass[c];
-            let theta_g = w.theta_g0[c];
-            let theta_s = (ms / (w.rho_s[c] * v)).clamp(0.0, 1.0);
+            let theta_g = w.cell.theta_gas[c];
+            let theta_s = (ms / (w.cell.rho_solid[c] * v)).clamp(0.0, 1.0);
             let bg = mg.max(floor) / dt;
-            let ugx = w.ex.gas_velocity[0][c] + if mg > floor { dt * w.momx[c] / mg } else { 0.0 };
-            let ugy = w.ex.gas_velocity[1][c] + if mg > floor { dt * w.momy[c] / mg } else { 0.0 };
+            let ugx = w.ex.gas_velocity[0][c]
+                + if mg > floor {
+                    dt * w.cell.viscous_force[0][c] / mg
+                } else {
+                    0.0
+                };
+            let ugy = w.ex.gas_velocity[1][c]
+                + if mg > floor {
+                    dt * w.cell.viscous_force[1][c] / mg
+                } else {
+                    0.0
+                };
             w.mob.drag[c] = 0.0;
             w.mob.kgs[c] = 0.0;
             // A vanishing solid (θs below VANISHING_FRACTION: the tail of the shape
@@ -108,15 +118,16 @@ impl Model {
             let a = ms / dt;
             // The slip of the drag law's inertial term (decision A17).
             let slip = match self.params.exchange_slip {
-                ExchangeSlip::Faces => w.slip[c],
-                ExchangeSlip::CellMean => {
-                    ((ugx - w.usx[c]).powi(2) + (ugy - w.usy[c]).powi(2)).sqrt()
-                }
+                ExchangeSlip::Faces => w.cell.slip[c],
+                ExchangeSlip::CellMean => ((ugx - w.solid.velocity[0][c]).powi(2)
+                    + (ugy - w.solid.velocity[1][c]).powi(2))
+                .sqrt(),
             };
             let d = if mg > floor {
-                let t_sel = m.regime_temperature(w.ex.solid_temperature[c], w.ex.gas_temperature[c]);
+                let t_sel =
+                    m.regime_temperature(w.ex.solid_temperature[c], w.ex.gas_temperature[c]);
                 let th = theta_g.clamp(1e-12, 1.0);
-                let kgs = self.coupling[c] * m.drag_coefficient(t_sel, th, w.rho_g[c], slip);
+                let kgs = self.coupling[c] * m.drag_coefficient(t_sel, th, w.cell.rho_gas[c], slip);
                 w.mob.kgs[c] = kgs;
                 (v * theta_s * theta_g * kgs).min(1e30)
             } else {
@@ -139,7 +150,7 @@ impl Model {
             // The 2×2 backward-Euler drag: a (us' − us) = d (ug' − us') − θs V ∂p,
             // bg (ug' − ug) = −d (ug' − us') − θg V ∂p.
             let det = a * bg + d * (a + bg);
-            let (usx, usy) = (w.usx[c], w.usy[c]);
+            let (usx, usy) = (w.solid.velocity[0][c], w.solid.velocity[1][c]);
             w.mob.solid_hat[0][c] = ((bg + d) * a * usx + d * bg * ugx) / det;
             w.mob.solid_hat[1][c] = ((bg + d) * a * usy + d * bg * ugy) / det;
             w.mob.gas_hat[0][c] = (d * a * usx + (a + d) * bg * ugx) / det;
@@ -173,7 +184,7 @@ impl Model {
                     &mut w.mob.beta_gas[0],
                     &mut w.mob.solid_hat[0],
                     &mut w.mob.beta_solid[0],
-                    w.usx[c],
+                    w.solid.velocity[0][c],
                 )
             } else {
                 (
@@ -181,13 +192,13 @@ impl Model {
                     &mut w.mob.beta_gas[1],
                     &mut w.mob.solid_hat[1],
                     &mut w.mob.beta_solid[1],
-                    w.usy[c],
+                    w.solid.velocity[1][c],
                 )
             };
             uhg[c] = u_wall;
             bgv[c] = 0.0;
             let ms = w.ex.solid_mass[c];
-            let theta_s = (ms / (w.rho_s[c] * v)).clamp(0.0, 1.0);
+            let theta_s = (ms / (w.cell.rho_solid[c] * v)).clamp(0.0, 1.0);
             if ms <= floor || (!fixed && theta_s < VANISHING_FRACTION) {
                 // No solid, or a vanishing one (as in the drag above): it follows the gas.
                 uhs[c] = u_wall;
@@ -203,28 +214,30 @@ impl Model {
             }
         }
         // Face densities: (Mk/V) of each cell and its limited slopes.
-        w.sqx_g.fill(0.0);
-        w.sqy_g.fill(0.0);
-        w.sqx_s.fill(0.0);
-        w.sqy_s.fill(0.0);
+        w.cell.slope_gas[0].fill(0.0);
+        w.cell.slope_gas[1].fill(0.0);
+        w.cell.slope_solid[0].fill(0.0);
+        w.cell.slope_solid[1].fill(0.0);
         if self.params.advection == Advection::VanLeer {
             for j in 0..ny {
                 for i in 0..nx {
                     let c = g.cell(i, j);
                     if i > 0 && i + 1 < nx {
-                        w.sqx_g[c] =
-                            van_leer(w.ex.gas_mass[c] - w.ex.gas_mass[c - 1], w.ex.gas_mass[c + 1] - w.ex.gas_mass[c])
-                                / v;
-                        w.sqx_s[c] =
-                            van_leer(w.ex.solid_mass[c] - w.ex.solid_mass[c - 1], w.ex.solid_mass[c + 1] - w.ex.solid_mass[c])
-                                / v;
+                        w.cell.slope_gas[0][c] = van_leer(
+                            w.ex.gas_mass[c] - w.ex.gas_mass[c - 1],
+                            w.ex.gas_mass[c + 1] - w.ex.gas_mass[c],
+                        ) / v;
+                        w.cell.slope_solid[0][c] = van_leer(
+                            w.ex.solid_mass[c] - w.ex.solid_mass[c - 1],
+                            w.ex.solid_mass[c + 1] - w.ex.solid_mass[c],
+                        ) / v;
                     }
                     if j > 0 && j + 1 < ny {
-                        w.sqy_g[c] = van_leer(
+                        w.cell.slope_gas[1][c] = van_leer(
                             w.ex.gas_mass[c] - w.ex.gas_mass[c - nx],
                             w.ex.gas_mass[c + nx] - w.ex.gas_mass[c],
                         ) / v;
-                        w.sqy_s[c] = van_leer(
+                        w.cell.slope_solid[1][c] = van_leer(
                             w.ex.solid_mass[c] - w.ex.solid_mass[c - nx],
                             w.ex.solid_mass[c + nx] - w.ex.solid_mass[c],
                         ) / v;

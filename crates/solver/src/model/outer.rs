@@ -10,7 +10,7 @@ impl Model {
         stages: &mut StageSeconds,
         timers: bool,
     ) -> Result<(usize, f64, usize, bool), StepError> {
-        self.w.p.copy_from_slice(&self.gas.pressure);
+        self.w.trial.pressure.copy_from_slice(&self.gas.pressure);
         self.anderson.reset();
         let mut lin_iters = 0;
         let mut direct = false;
@@ -38,13 +38,19 @@ impl Model {
             last = res;
             let t0 = timers.then(Instant::now);
             // J δp = −G with G = V − Σ Mk/ρk: resid holds G.
-            for (r, g) in self.w.rhs.iter_mut().zip(&self.w.resid) {
+            for (r, g) in self
+                .w
+                .trial
+                .newton_rhs
+                .iter_mut()
+                .zip(&self.w.trial.residual)
+            {
                 *r = -g;
             }
             let info = self
                 .system
                 .solve(
-                    &mut self.w.rhs,
+                    &mut self.w.trial.newton_rhs,
                     self.params.linear_solver,
                     self.params.cg_tolerance,
                     self.params.cg_max_iterations,
@@ -58,20 +64,26 @@ impl Model {
             // Anderson mixing of the Newton updates (crate::anderson), unless a cell
             // needs the positivity safeguard below (the mixing assumes p + δ).
             let n = self.grid.n_cells();
-            let guarded = (0..n).any(|c| self.w.rhs[c] < -0.5 * self.w.p[c]);
+            let guarded =
+                (0..n).any(|c| self.w.trial.newton_rhs[c] < -0.5 * self.w.trial.pressure[c]);
             if guarded {
                 self.anderson.reset();
             } else {
                 for c in 0..n {
-                    self.anderson_weight[c] = 1.0 / self.w.p[c];
+                    self.anderson_weight[c] = 1.0 / self.w.trial.pressure[c];
                 }
-                self.anderson_plain.copy_from_slice(&self.w.rhs);
-                if self
-                    .anderson
-                    .mix(&self.w.p, &mut self.w.rhs, &self.anderson_weight)
-                    && (0..n).any(|c| self.w.rhs[c] < -0.5 * self.w.p[c])
+                self.anderson_plain
+                    .copy_from_slice(&self.w.trial.newton_rhs);
+                if self.anderson.mix(
+                    &self.w.trial.pressure,
+                    &mut self.w.trial.newton_rhs,
+                    &self.anderson_weight,
+                ) && (0..n).any(|c| self.w.trial.newton_rhs[c] < -0.5 * self.w.trial.pressure[c])
                 {
-                    self.w.rhs.copy_from_slice(&self.anderson_plain);
+                    self.w
+                        .trial
+                        .newton_rhs
+                        .copy_from_slice(&self.anderson_plain);
                     self.anderson.reset();
                 }
             }
@@ -85,7 +97,7 @@ impl Model {
             // hold back every other cell: a compacted corner cell then did not converge in
             // 30 iterations at any Δt, docs/numerics.md.)
             for c in 0..self.grid.n_cells() {
-                let (p0, d) = (self.w.p[c], self.w.rhs[c]);
+                let (p0, d) = (self.w.trial.pressure[c], self.w.trial.newton_rhs[c]);
                 let p = if d < -0.5 * p0 {
                     p0 * p0 / (p0 - d)
                 } else {
@@ -99,7 +111,7 @@ impl Model {
                         value: p,
                     });
                 }
-                self.w.p[c] = p;
+                self.w.trial.pressure[c] = p;
             }
             if let Some(t0) = t0 {
                 stages.pressure_solve += t0.elapsed().as_secs_f64();

@@ -6,7 +6,7 @@ use super::*;
 
 impl Model {
     /// Evaluates face velocities, fluxes, the predicted end-of-step gas mass, enthalpy
-    /// and solid mass and the volume residual at the pressure `w.p`; with `assemble`,
+    /// and solid mass and the volume residual at the pressure `w.trial.pressure`; with `assemble`,
     /// also the Jacobian (the SPD 5-point system) into `system`.
     pub(super) fn evaluate(&mut self, dt: f64, assemble: bool) -> (f64, usize) {
         let g = self.grid;
@@ -29,20 +29,20 @@ impl Model {
         for j in 0..ny {
             let base = nx * j;
             let row = base..base + nx;
-            let pr_ = &w.p[row.clone()];
-            let pb_ = (j > 0).then(|| &w.p[base - nx..base]);
-            let pt_ = (j + 1 < ny).then(|| &w.p[base + nx..base + 2 * nx]);
+            let pr_ = &w.trial.pressure[row.clone()];
+            let pb_ = (j > 0).then(|| &w.trial.pressure[base - nx..base]);
+            let pt_ = (j + 1 < ny).then(|| &w.trial.pressure[base + nx..base + 2 * nx]);
             let (uhgx, uhgy, beta_gx, beta_gy) = (
                 &w.mob.gas_hat[0][row.clone()],
                 &w.mob.gas_hat[1][row.clone()],
                 &w.mob.beta_gas[0][row.clone()],
                 &w.mob.beta_gas[1][row.clone()],
             );
-            let gpx = &mut w.gpx[row.clone()];
-            let gpy = &mut w.gpy[row.clone()];
-            let ulx = &mut w.ulx[row.clone()];
-            let uly = &mut w.uly[row.clone()];
-            let kel = &mut w.kel[row];
+            let [gpx_all, gpy_all] = &mut w.trial.grad_p;
+            let (gpx, gpy) = (&mut gpx_all[row.clone()], &mut gpy_all[row.clone()]);
+            let [ulx_all, uly_all] = &mut w.trial.gas_velocity;
+            let (ulx, uly) = (&mut ulx_all[row.clone()], &mut uly_all[row.clone()]);
+            let kel = &mut w.trial.gas_kinetic[row];
             for i in 0..nx {
                 let pc = pr_[i];
                 let pl = if i > 0 {
@@ -74,12 +74,12 @@ impl Model {
                 kel[i] = 0.5 * (ux * ux + uy * uy);
             }
         }
-        w.out_gas = 0.0;
-        w.out_enthalpy = 0.0;
+        w.trial.outflow_gas = 0.0;
+        w.trial.outflow_enthalpy = 0.0;
         if assemble {
             // Every interior face coefficient is written below; the boundary entries of
             // `ax`/`ay` are never read (nor written: they stay zero).
-            w.jdiag.fill(0.0);
+            w.trial.jacobian_diagonal.fill(0.0);
         }
         // One face between cell `lo` (lower coordinate) and `hi`; `axis` 0 = x.
         // Returns nothing; writes fluxes (positive in +axis direction).
@@ -119,10 +119,10 @@ impl Model {
                 w.faces[$ax].gas_kinetic[f] = sign * o.fk;
                 w.faces[$ax].solid_mass[f] = sign * o.fs;
                 w.faces[$ax].slip[f] = sign * o.w;
-                w.out_gas += o.fg;
-                w.out_enthalpy += o.fh;
+                w.trial.outflow_gas += o.fg;
+                w.trial.outflow_enthalpy += o.fh;
                 if assemble {
-                    w.jdiag[c] += o.coef;
+                    w.trial.jacobian_diagonal[c] += o.coef;
                 }
             }};
         }
@@ -149,11 +149,23 @@ impl Model {
                     &fc.qs_hi[fr.clone()],
                 );
                 let (rg, rs) = (&fc.rg[fr.clone()], &fc.rs[fr.clone()]);
-                let (pl, ph) = (&w.p[lr.clone()], &w.p[hr.clone()]);
-                let (hgl, hgh) = (&w.hg1[lr.clone()], &w.hg1[hr.clone()]);
-                let (uxl, uxh) = (&w.ulx[lr.clone()], &w.ulx[hr.clone()]);
-                let (uyl, uyh) = (&w.uly[lr.clone()], &w.uly[hr.clone()]);
-                let (kl, kh) = (&w.kel[lr.clone()], &w.kel[hr.clone()]);
+                let (pl, ph) = (&w.trial.pressure[lr.clone()], &w.trial.pressure[hr.clone()]);
+                let (hgl, hgh) = (
+                    &w.cell.gas_enthalpy[lr.clone()],
+                    &w.cell.gas_enthalpy[hr.clone()],
+                );
+                let (uxl, uxh) = (
+                    &w.trial.gas_velocity[0][lr.clone()],
+                    &w.trial.gas_velocity[0][hr.clone()],
+                );
+                let (uyl, uyh) = (
+                    &w.trial.gas_velocity[1][lr.clone()],
+                    &w.trial.gas_velocity[1][hr.clone()],
+                );
+                let (kl, kh) = (
+                    &w.trial.gas_kinetic[lr.clone()],
+                    &w.trial.gas_kinetic[hr.clone()],
+                );
                 let out = &mut w.faces[$ax];
                 let [mom_x, mom_y] = &mut out.gas_momentum;
                 let o_g = &mut out.gas_mass[fr.clone()];
@@ -306,7 +318,7 @@ impl Model {
             // Outward normal velocities; the boundary pressure sits on the face, half a
             // cell from the centre.
             let half = 0.5 * d;
-            let dpn = (pressure - w.p[c]) / half;
+            let dpn = (pressure - w.trial.pressure[c]) / half;
             let ug = n * uhg - beta_g * dpn;
             // A confining side holds the solid (A14): no solid crosses it, and its
             // face velocity is the side's, zero (the particles' nodes on the side are
@@ -314,11 +326,11 @@ impl Model {
             let held = b.solid_held(side);
             let us = if held { 0.0 } else { n * uhs - beta_s * dpn };
             let (qg, hg) = if ug >= 0.0 {
-                (w.ex.gas_mass[c] / v, w.hg1[c])
+                (w.ex.gas_mass[c] / v, w.cell.gas_enthalpy[c])
             } else {
                 // Inflow takes the boundary state at the cell's gas fraction.
                 let theta = if w.ex.gas_mass[c] > floor {
-                    w.theta_g0[c]
+                    w.cell.theta_gas[c]
                 } else {
                     1.0
                 };
@@ -327,17 +339,25 @@ impl Model {
                     m.gas_enthalpy(temperature),
                 )
             };
-            let qs = if us >= 0.0 { w.ex.solid_mass[c] / v } else { 0.0 };
+            let qs = if us >= 0.0 {
+                w.ex.solid_mass[c] / v
+            } else {
+                0.0
+            };
             let fg = area * ug * qg;
             let fs = area * us * qs;
-            let solid_coef = if held { 0.0 } else { beta_s * qs / w.rho_s[c] };
-            let coef = dt * area / half * (beta_g * qg / w.rho_g[c] + solid_coef);
+            let solid_coef = if held {
+                0.0
+            } else {
+                beta_s * qs / w.cell.rho_solid[c]
+            };
+            let coef = dt * area / half * (beta_g * qg / w.cell.rho_gas[c] + solid_coef);
             FaceOut {
                 fg,
                 fh: fg * hg,
-                fmx: fg * w.ulx[c],
-                fmy: fg * w.uly[c],
-                fk: fg * w.kel[c],
+                fmx: fg * w.trial.gas_velocity[0][c],
+                fmy: fg * w.trial.gas_velocity[1][c],
+                fk: fg * w.trial.gas_kinetic[c],
                 fs,
                 coef,
                 w: ug - us,
@@ -385,7 +405,7 @@ impl Model {
             );
             let mg1 = &w.ex.gas_mass[row.clone()];
             let ms1 = &w.ex.solid_mass[row.clone()];
-            let p = &w.p[row.clone()];
+            let p = &w.trial.pressure[row.clone()];
             let uhgx = &w.mob.gas_hat[0][row.clone()];
             let uhgy = &w.mob.gas_hat[1][row.clone()];
             let beta_gx = &w.mob.beta_gas[0][row.clone()];
@@ -395,29 +415,29 @@ impl Model {
             let beta_sx = &w.mob.beta_solid[0][row.clone()];
             let beta_sy = &w.mob.beta_solid[1][row.clone()];
             let drag = &w.mob.drag[row.clone()];
-            let gpx = &w.gpx[row.clone()];
-            let gpy = &w.gpy[row.clone()];
+            let gpx = &w.trial.grad_p[0][row.clone()];
+            let gpy = &w.trial.grad_p[1][row.clone()];
             let ugx1 = &w.ex.gas_velocity[0][row.clone()];
             let ugy1 = &w.ex.gas_velocity[1][row.clone()];
-            let theta_g0 = &w.theta_g0[row.clone()];
-            let hg1 = &w.hg1[row.clone()];
-            let share_s = &w.share_s[row.clone()];
+            let theta_g0 = &w.cell.theta_gas[row.clone()];
+            let hg1 = &w.cell.gas_enthalpy[row.clone()];
+            let share_s = &w.cell.solid_share[row.clone()];
             let ts1 = &w.ex.solid_temperature[row.clone()];
             let ms1t = &w.ex.solid_mass_near[row.clone()];
             let tg1 = &w.ex.gas_temperature[row.clone()];
-            let jdiag = &w.jdiag[row.clone()];
+            let jdiag = &w.trial.jacobian_diagonal[row.clone()];
             let p0s = &self.gas.pressure[row.clone()];
-            let pnx_o = &mut w.pnx[row.clone()];
-            let pny_o = &mut w.pny[row.clone()];
-            let work_o = &mut w.work[row.clone()];
-            let diss_o = &mut w.diss[row.clone()];
-            let dheat_o = &mut w.dheat[row.clone()];
-            let ts_new_o = &mut w.ts_new[row.clone()];
-            let mg_new_o = &mut w.mg_new[row.clone()];
-            let ms_new_o = &mut w.ms_new[row.clone()];
-            let hg_new_o = &mut w.hg_new[row.clone()];
-            let tg_new_o = &mut w.tg_new[row.clone()];
-            let resid_o = &mut w.resid[row.clone()];
+            let [pnx_o_all, pny_o_all] = &mut w.trial.gas_momentum;
+            let (pnx_o, pny_o) = (&mut pnx_o_all[row.clone()], &mut pny_o_all[row.clone()]);
+            let work_o = &mut w.trial.work[row.clone()];
+            let diss_o = &mut w.trial.dissipation[row.clone()];
+            let dheat_o = &mut w.trial.drag_heat[row.clone()];
+            let ts_new_o = &mut w.trial.solid_temperature[row.clone()];
+            let mg_new_o = &mut w.trial.gas_mass[row.clone()];
+            let ms_new_o = &mut w.trial.solid_mass[row.clone()];
+            let hg_new_o = &mut w.trial.gas_enthalpy[row.clone()];
+            let tg_new_o = &mut w.trial.gas_temperature[row.clone()];
+            let resid_o = &mut w.trial.residual[row.clone()];
             let diag = &mut sys_diag[row];
             for i in 0..nx {
                 let net_g = fxg[i + 1] - fxg[i] + fyg_t[i] - fyg_b[i];

@@ -7,9 +7,9 @@ use super::*;
 impl Model {
     pub(super) fn limit_cell(&self, limit: DtLimit) -> Option<usize> {
         match limit {
-            DtLimit::TemperatureChange => Some(self.w.dtemp_cell),
-            DtLimit::PressureChange => Some(self.w.dp_cell),
-            DtLimit::BurnFraction => Some(self.w.burn_cell),
+            DtLimit::TemperatureChange => Some(self.w.limits.dtemp_cell),
+            DtLimit::PressureChange => Some(self.w.limits.dp_cell),
+            DtLimit::BurnFraction => Some(self.w.limits.burn_cell),
             _ => None,
         }
     }
@@ -24,35 +24,35 @@ impl Model {
         let w = &mut self.w;
         let mut burn = 0.0f64;
         for c in 0..g.n_cells() {
-            if w.mst[c] > 0.0 && w.ex.burnt[c] / w.mst[c] > burn {
-                burn = w.ex.burnt[c] / w.mst[c];
-                w.burn_cell = c;
+            if w.solid.mass_near[c] > 0.0 && w.ex.burnt[c] / w.solid.mass_near[c] > burn {
+                burn = w.ex.burnt[c] / w.solid.mass_near[c];
+                w.limits.burn_cell = c;
             }
         }
         let p_floor = self.params.pressure_change_floor
             * self.gas.pressure.iter().fold(0.0f64, |a, &p| a.max(p));
         let mut max_dp = 0.0f64;
         for c in 0..g.n_cells() {
-            let (p, p0) = (w.p[c], self.gas.pressure[c]);
-            let mg = w.mg_new[c].max(0.0);
+            let (p, p0) = (w.trial.pressure[c], self.gas.pressure[c]);
+            let mg = w.trial.gas_mass[c].max(0.0);
             // A cell whose gas is vanishing (θg below VANISHING_FRACTION before or after
             // the step) does not set the pressure-change limit: its pressure is the
             // solid's, whose EOS is linear in p (the Newton update is exact), and the
             // rule exists for the gas (its linearised EOS and θg Dp/Dt work).
             let theta_g1 = if mg > floor {
-                mg / (self.material.gas_density(p, w.tg_new[c]) * v)
+                mg / (self.material.gas_density(p, w.trial.gas_temperature[c]) * v)
             } else {
                 0.0
             };
-            if w.theta_g0[c].min(theta_g1) >= VANISHING_FRACTION {
+            if w.cell.theta_gas[c].min(theta_g1) >= VANISHING_FRACTION {
                 let dp = ((p - p0) / p0.max(p_floor)).abs();
                 if dp > max_dp {
                     max_dp = dp;
-                    w.dp_cell = c;
+                    w.limits.dp_cell = c;
                 }
             }
         }
-        (burn, max_dp, w.max_dtemp)
+        (burn, max_dp, w.limits.max_dtemp)
     }
 
     /// The limits of Δt that the present state sets, before any step is taken: the
