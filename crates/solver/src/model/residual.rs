@@ -81,287 +81,78 @@ impl Model {
             // `ax`/`ay` are never read (nor written: they stay zero).
             w.trial.jacobian_diagonal.fill(0.0);
         }
-        // One face between cell `lo` (lower coordinate) and `hi`; `axis` 0 = x.
-        // Returns nothing; writes fluxes (positive in +axis direction).
-        struct FaceOut {
-            fg: f64,
-            fh: f64,
-            fmx: f64,
-            fmy: f64,
-            fk: f64,
-            fs: f64,
-            coef: f64,
-            w: f64,
-        }
-        let (cfx, cfy) = (dt * dy / dx, dt * dx / dy);
-        // Boundary faces: fluxes positive outward from the cell, turned to the axis.
-        macro_rules! boundary {
-            ($f:expr, $c:expr, $side:expr, $sign:expr, $axis:expr, $area:expr, $d:expr,
-             $ax:expr) => {{
-                let (f, c, sign) = ($f, $c, $sign);
-                let o = boundary_face(
-                    w,
-                    &m,
-                    &self.boundaries,
-                    c,
-                    $side,
-                    $axis,
-                    $area,
-                    $d,
-                    dt,
-                    v,
-                    floor,
-                );
-                w.faces[$ax].gas_mass[f] = sign * o.fg;
-                w.faces[$ax].gas_enthalpy[f] = sign * o.fh;
-                w.faces[$ax].gas_momentum[0][f] = sign * o.fmx;
-                w.faces[$ax].gas_momentum[1][f] = sign * o.fmy;
-                w.faces[$ax].gas_kinetic[f] = sign * o.fk;
-                w.faces[$ax].solid_mass[f] = sign * o.fs;
-                w.faces[$ax].slip[f] = sign * o.w;
-                w.trial.outflow_gas += o.fg;
-                w.trial.outflow_enthalpy += o.fh;
-                if assemble {
-                    w.trial.jacobian_diagonal[c] += o.coef;
-                }
-            }};
-        }
-        // Interior faces of one row of faces on row slices: `lo`/`hi` cell rows (the
-        // same row for x-faces), face index `k` in the face row, cells `il`/`ih` in
-        // their rows. Same expressions as `interior`.
-        macro_rules! interior_row {
-            ($fc:expr, $frow:expr, $lrow:expr, $hrow:expr, $range:expr, $off:expr,
-             $area:expr, $d:expr, $cf:expr, $coef:expr,
-             $ax:expr) => {{
-                let fc = $fc;
-                let fr = $frow;
-                let (lr, hr) = ($lrow, $hrow);
-                let (bg, bs, ug0, us0) = (
-                    &fc.bg[fr.clone()],
-                    &fc.bs[fr.clone()],
-                    &fc.ug0[fr.clone()],
-                    &fc.us0[fr.clone()],
-                );
-                let (qgl, qgh, qsl, qsh) = (
-                    &fc.qg_lo[fr.clone()],
-                    &fc.qg_hi[fr.clone()],
-                    &fc.qs_lo[fr.clone()],
-                    &fc.qs_hi[fr.clone()],
-                );
-                let (rg, rs) = (&fc.rg[fr.clone()], &fc.rs[fr.clone()]);
-                let (pl, ph) = (&w.trial.pressure[lr.clone()], &w.trial.pressure[hr.clone()]);
-                let (hgl, hgh) = (
-                    &w.cell.gas_enthalpy[lr.clone()],
-                    &w.cell.gas_enthalpy[hr.clone()],
-                );
-                let (uxl, uxh) = (
-                    &w.trial.gas_velocity[0][lr.clone()],
-                    &w.trial.gas_velocity[0][hr.clone()],
-                );
-                let (uyl, uyh) = (
-                    &w.trial.gas_velocity[1][lr.clone()],
-                    &w.trial.gas_velocity[1][hr.clone()],
-                );
-                let (kl, kh) = (
-                    &w.trial.gas_kinetic[lr.clone()],
-                    &w.trial.gas_kinetic[hr.clone()],
-                );
-                let out = &mut w.faces[$ax];
-                let [mom_x, mom_y] = &mut out.gas_momentum;
-                let o_g = &mut out.gas_mass[fr.clone()];
-                let o_h = &mut out.gas_enthalpy[fr.clone()];
-                let o_mx = &mut mom_x[fr.clone()];
-                let o_my = &mut mom_y[fr.clone()];
-                let o_k = &mut out.gas_kinetic[fr.clone()];
-                let o_s = &mut out.solid_mass[fr.clone()];
-                let o_w = &mut out.slip[fr.clone()];
-                let coef: &mut [f64] = &mut $coef[fr];
-                let off: usize = $off;
-                for k in $range {
-                    let (il, ih) = (k - off, k);
-                    let dp = (ph[ih] - pl[il]) / $d;
-                    let ug = ug0[k] - bg[k] * dp;
-                    let us = us0[k] - bs[k] * dp;
-                    let qg;
-                    let (hg, ux, uy, ke) = if ug >= 0.0 {
-                        qg = qgl[k];
-                        (hgl[il], uxl[il], uyl[il], kl[il])
-                    } else {
-                        qg = qgh[k];
-                        (hgh[ih], uxh[ih], uyh[ih], kh[ih])
-                    };
-                    let qs = if us >= 0.0 { qsl[k] } else { qsh[k] };
-                    let fg = $area * ug * qg;
-                    o_g[k] = fg;
-                    o_h[k] = fg * hg;
-                    o_mx[k] = fg * ux;
-                    o_my[k] = fg * uy;
-                    o_k[k] = fg * ke;
-                    o_s[k] = $area * us * qs;
-                    o_w[k] = ug - us;
-                    if assemble {
-                        coef[k] = $cf * (bg[k] * qg / rg[k] + bs[k] * qs / rs[k]);
-                    }
-                }
-            }};
-        }
+        let geometry = [
+            AxisGeometry {
+                area: dy,
+                d: dx,
+                jacobian_scale: dt * dy / dx,
+            },
+            AxisGeometry {
+                area: dx,
+                d: dy,
+                jacobian_scale: dt * dx / dy,
+            },
+        ];
+        let ctx = BoundaryContext {
+            material: &m,
+            boundaries: &self.boundaries,
+            dt,
+            v,
+            floor,
+        };
+        let boundary = |w: &mut Work, f: usize, c: usize, side: Side| {
+            let axis = side.normal_axis();
+            let o = boundary_face(w, &ctx, c, side, geometry[axis]);
+            store_boundary(w, axis, f, c, side.outward_normal()[axis], &o, assemble);
+        };
         // x-faces
         for j in 0..ny {
             let xr = (nx + 1) * j;
             let row = nx * j..nx * (j + 1);
-            boundary!(xr, g.cell(0, j), Side::Left, -1.0, 0, dy, dx, 0);
-            interior_row!(
+            boundary(w, xr, g.cell(0, j), Side::Left);
+            interior_row(
                 &w.xc,
-                xr..xr + nx + 1,
-                row.clone(),
-                row.clone(),
-                1..nx,
-                1,
-                dy,
-                dx,
-                cfx,
+                &w.trial,
+                &w.cell,
+                &mut w.faces[0],
                 sys_ax,
-                0
+                FaceRow {
+                    faces: xr..xr + nx + 1,
+                    lo: row.clone(),
+                    hi: row,
+                    k: 1..nx,
+                    offset: 1,
+                },
+                geometry[0],
+                assemble,
             );
-            boundary!(xr + nx, g.cell(nx - 1, j), Side::Right, 1.0, 0, dy, dx, 0);
+            boundary(w, xr + nx, g.cell(nx - 1, j), Side::Right);
         }
         // y-faces
         for i in 0..nx {
-            boundary!(
-                g.yface(i, 0),
-                g.cell(i, 0),
-                Side::Bottom,
-                -1.0,
-                1,
-                dx,
-                dy,
-                1
-            );
+            boundary(w, g.yface(i, 0), g.cell(i, 0), Side::Bottom);
         }
         for j in 1..ny {
             let yr = nx * j;
-            interior_row!(
+            interior_row(
                 &w.yc,
-                yr..yr + nx,
-                nx * (j - 1)..nx * j,
-                nx * j..nx * (j + 1),
-                0..nx,
-                0,
-                dx,
-                dy,
-                cfy,
+                &w.trial,
+                &w.cell,
+                &mut w.faces[1],
                 sys_ay,
-                1
+                FaceRow {
+                    faces: yr..yr + nx,
+                    lo: nx * (j - 1)..nx * j,
+                    hi: nx * j..nx * (j + 1),
+                    k: 0..nx,
+                    offset: 0,
+                },
+                geometry[1],
+                assemble,
             );
         }
         for i in 0..nx {
-            boundary!(
-                g.yface(i, ny),
-                g.cell(i, ny - 1),
-                Side::Top,
-                1.0,
-                1,
-                dx,
-                dy,
-                1
-            );
-        }
-
-        /// A boundary face seen from its interior cell `c`, fluxes positive outward.
-        #[allow(clippy::too_many_arguments)]
-        fn boundary_face(
-            w: &Work,
-            m: &Material,
-            b: &Boundaries,
-            c: usize,
-            side: Side,
-            axis: usize,
-            area: f64,
-            d: f64,
-            dt: f64,
-            v: f64,
-            floor: f64,
-        ) -> FaceOut {
-            let zero = FaceOut {
-                fg: 0.0,
-                fh: 0.0,
-                fmx: 0.0,
-                fmy: 0.0,
-                fk: 0.0,
-                fs: 0.0,
-                coef: 0.0,
-                w: 0.0,
-            };
-            let BoundaryCondition::Pressure {
-                pressure,
-                temperature,
-            } = *b.side(side)
-            else {
-                return zero;
-            };
-            let n = side.outward_normal()[axis];
-            let (uhg, uhs, beta_g, beta_s) = if axis == 0 {
-                (
-                    w.mob.gas_hat[0][c],
-                    w.mob.solid_hat[0][c],
-                    w.mob.beta_gas[0][c],
-                    w.mob.beta_solid[0][c],
-                )
-            } else {
-                (
-                    w.mob.gas_hat[1][c],
-                    w.mob.solid_hat[1][c],
-                    w.mob.beta_gas[1][c],
-                    w.mob.beta_solid[1][c],
-                )
-            };
-            // Outward normal velocities; the boundary pressure sits on the face, half a
-            // cell from the centre.
-            let half = 0.5 * d;
-            let dpn = (pressure - w.trial.pressure[c]) / half;
-            let ug = n * uhg - beta_g * dpn;
-            // A confining side holds the solid (A14): no solid crosses it, and its
-            // face velocity is the side's, zero (the particles' nodes on the side are
-            // held at zero normal velocity, `solid::solid_node_conditions`).
-            let held = b.solid_held(side);
-            let us = if held { 0.0 } else { n * uhs - beta_s * dpn };
-            let (qg, hg) = if ug >= 0.0 {
-                (w.ex.gas_mass[c] / v, w.cell.gas_enthalpy[c])
-            } else {
-                // Inflow takes the boundary state at the cell's gas fraction.
-                let theta = if w.ex.gas_mass[c] > floor {
-                    w.cell.theta_gas[c]
-                } else {
-                    1.0
-                };
-                (
-                    theta * m.gas_density(pressure, temperature),
-                    m.gas_enthalpy(temperature),
-                )
-            };
-            let qs = if us >= 0.0 {
-                w.ex.solid_mass[c] / v
-            } else {
-                0.0
-            };
-            let fg = area * ug * qg;
-            let fs = area * us * qs;
-            let solid_coef = if held {
-                0.0
-            } else {
-                beta_s * qs / w.cell.rho_solid[c]
-            };
-            let coef = dt * area / half * (beta_g * qg / w.cell.rho_gas[c] + solid_coef);
-            FaceOut {
-                fg,
-                fh: fg * hg,
-                fmx: fg * w.trial.gas_velocity[0][c],
-                fmy: fg * w.trial.gas_velocity[1][c],
-                fk: fg * w.trial.gas_kinetic[c],
-                fs,
-                coef,
-                w: ug - us,
-            }
+            boundary(w, g.yface(i, ny), g.cell(i, ny - 1), Side::Top);
         }
 
         // Cell balances and the residual, one grid row at a time on row slices (no
@@ -544,5 +335,240 @@ impl Model {
             }
         }
         (worst, worst_cell)
+    }
+}
+
+/// One face's fluxes — gas mass, its enthalpy, momentum (x, y) and kinetic energy, solid
+/// mass — its Jacobian coefficient and the face-normal relative velocity `ug − us`.
+struct FaceOut {
+    fg: f64,
+    fh: f64,
+    fmx: f64,
+    fmy: f64,
+    fk: f64,
+    fs: f64,
+    coef: f64,
+    w: f64,
+}
+
+/// The faces of one axis: face area, distance of the two cell centres, and
+/// `Δt · area / distance`, the scale of the Jacobian's face coefficient.
+#[derive(Clone, Copy)]
+struct AxisGeometry {
+    area: f64,
+    d: f64,
+    jacobian_scale: f64,
+}
+
+/// A row of interior faces on row slices: the row's faces `faces` (grid face indexing),
+/// the cell rows `lo` (lower coordinate) and `hi` (the same row for x-faces), and the
+/// faces `k` of the row to evaluate, between cell `k − offset` of `lo` and cell `k` of `hi`.
+struct FaceRow {
+    faces: std::ops::Range<usize>,
+    lo: std::ops::Range<usize>,
+    hi: std::ops::Range<usize>,
+    k: std::ops::Range<usize>,
+    offset: usize,
+}
+
+/// What a boundary face needs besides the cell state.
+struct BoundaryContext<'a> {
+    material: &'a Material,
+    boundaries: &'a Boundaries,
+    dt: f64,
+    v: f64,
+    floor: f64,
+}
+
+/// Interior faces of one face row (stage 5): the compact two-point pressure difference,
+/// the face velocities of both phases, the upwind fluxes, and with `assemble` the
+/// Jacobian's face coefficients into `coef` (grid face indexing).
+#[allow(clippy::too_many_arguments)]
+fn interior_row(
+    fc: &FaceConstants,
+    trial: &Trial,
+    cell: &StepCells,
+    out: &mut AxisFluxes,
+    coef: &mut [f64],
+    row: FaceRow,
+    geo: AxisGeometry,
+    assemble: bool,
+) {
+    let fr = row.faces;
+    let (lr, hr) = (row.lo, row.hi);
+    let (bg, bs, ug0, us0) = (
+        &fc.bg[fr.clone()],
+        &fc.bs[fr.clone()],
+        &fc.ug0[fr.clone()],
+        &fc.us0[fr.clone()],
+    );
+    let (qgl, qgh, qsl, qsh) = (
+        &fc.qg_lo[fr.clone()],
+        &fc.qg_hi[fr.clone()],
+        &fc.qs_lo[fr.clone()],
+        &fc.qs_hi[fr.clone()],
+    );
+    let (rg, rs) = (&fc.rg[fr.clone()], &fc.rs[fr.clone()]);
+    let (pl, ph) = (&trial.pressure[lr.clone()], &trial.pressure[hr.clone()]);
+    let (hgl, hgh) = (
+        &cell.gas_enthalpy[lr.clone()],
+        &cell.gas_enthalpy[hr.clone()],
+    );
+    let (uxl, uxh) = (
+        &trial.gas_velocity[0][lr.clone()],
+        &trial.gas_velocity[0][hr.clone()],
+    );
+    let (uyl, uyh) = (
+        &trial.gas_velocity[1][lr.clone()],
+        &trial.gas_velocity[1][hr.clone()],
+    );
+    let (kl, kh) = (&trial.gas_kinetic[lr.clone()], &trial.gas_kinetic[hr]);
+    let [mom_x, mom_y] = &mut out.gas_momentum;
+    let o_g = &mut out.gas_mass[fr.clone()];
+    let o_h = &mut out.gas_enthalpy[fr.clone()];
+    let o_mx = &mut mom_x[fr.clone()];
+    let o_my = &mut mom_y[fr.clone()];
+    let o_k = &mut out.gas_kinetic[fr.clone()];
+    let o_s = &mut out.solid_mass[fr.clone()];
+    let o_w = &mut out.slip[fr.clone()];
+    let coef = &mut coef[fr];
+    let (area, d, scale) = (geo.area, geo.d, geo.jacobian_scale);
+    for k in row.k {
+        let (il, ih) = (k - row.offset, k);
+        let dp = (ph[ih] - pl[il]) / d;
+        let ug = ug0[k] - bg[k] * dp;
+        let us = us0[k] - bs[k] * dp;
+        let qg;
+        let (hg, ux, uy, ke) = if ug >= 0.0 {
+            qg = qgl[k];
+            (hgl[il], uxl[il], uyl[il], kl[il])
+        } else {
+            qg = qgh[k];
+            (hgh[ih], uxh[ih], uyh[ih], kh[ih])
+        };
+        let qs = if us >= 0.0 { qsl[k] } else { qsh[k] };
+        let fg = area * ug * qg;
+        o_g[k] = fg;
+        o_h[k] = fg * hg;
+        o_mx[k] = fg * ux;
+        o_my[k] = fg * uy;
+        o_k[k] = fg * ke;
+        o_s[k] = area * us * qs;
+        o_w[k] = ug - us;
+        if assemble {
+            coef[k] = scale * (bg[k] * qg / rg[k] + bs[k] * qs / rs[k]);
+        }
+    }
+}
+
+/// A boundary face seen from its interior cell `c`, fluxes positive outward.
+fn boundary_face(
+    w: &Work,
+    ctx: &BoundaryContext<'_>,
+    c: usize,
+    side: Side,
+    geo: AxisGeometry,
+) -> FaceOut {
+    let (m, b) = (ctx.material, ctx.boundaries);
+    let (dt, v, floor) = (ctx.dt, ctx.v, ctx.floor);
+    let (area, d) = (geo.area, geo.d);
+    let axis = side.normal_axis();
+    let zero = FaceOut {
+        fg: 0.0,
+        fh: 0.0,
+        fmx: 0.0,
+        fmy: 0.0,
+        fk: 0.0,
+        fs: 0.0,
+        coef: 0.0,
+        w: 0.0,
+    };
+    let BoundaryCondition::Pressure {
+        pressure,
+        temperature,
+    } = *b.side(side)
+    else {
+        return zero;
+    };
+    let n = side.outward_normal()[axis];
+    let (uhg, uhs, beta_g, beta_s) = (
+        w.mob.gas_hat[axis][c],
+        w.mob.solid_hat[axis][c],
+        w.mob.beta_gas[axis][c],
+        w.mob.beta_solid[axis][c],
+    );
+    // Outward normal velocities; the boundary pressure sits on the face, half a
+    // cell from the centre.
+    let half = 0.5 * d;
+    let dpn = (pressure - w.trial.pressure[c]) / half;
+    let ug = n * uhg - beta_g * dpn;
+    // A confining side holds the solid (A14): no solid crosses it, and its
+    // face velocity is the side's, zero (the particles' nodes on the side are
+    // held at zero normal velocity, `solid::solid_node_conditions`).
+    let held = b.solid_held(side);
+    let us = if held { 0.0 } else { n * uhs - beta_s * dpn };
+    let (qg, hg) = if ug >= 0.0 {
+        (w.ex.gas_mass[c] / v, w.cell.gas_enthalpy[c])
+    } else {
+        // Inflow takes the boundary state at the cell's gas fraction.
+        let theta = if w.ex.gas_mass[c] > floor {
+            w.cell.theta_gas[c]
+        } else {
+            1.0
+        };
+        (
+            theta * m.gas_density(pressure, temperature),
+            m.gas_enthalpy(temperature),
+        )
+    };
+    let qs = if us >= 0.0 {
+        w.ex.solid_mass[c] / v
+    } else {
+        0.0
+    };
+    let fg = area * ug * qg;
+    let fs = area * us * qs;
+    let solid_coef = if held {
+        0.0
+    } else {
+        beta_s * qs / w.cell.rho_solid[c]
+    };
+    let coef = dt * area / half * (beta_g * qg / w.cell.rho_gas[c] + solid_coef);
+    FaceOut {
+        fg,
+        fh: fg * hg,
+        fmx: fg * w.trial.gas_velocity[0][c],
+        fmy: fg * w.trial.gas_velocity[1][c],
+        fk: fg * w.trial.gas_kinetic[c],
+        fs,
+        coef,
+        w: ug - us,
+    }
+}
+
+/// Stores a boundary face's fluxes, outward from cell `c` in `o`, along the axis
+/// (`sign` the outward normal's component), adds its outflow, and with `assemble` its
+/// Jacobian term to the cell's diagonal.
+fn store_boundary(
+    w: &mut Work,
+    axis: usize,
+    f: usize,
+    c: usize,
+    sign: f64,
+    o: &FaceOut,
+    assemble: bool,
+) {
+    let out = &mut w.faces[axis];
+    out.gas_mass[f] = sign * o.fg;
+    out.gas_enthalpy[f] = sign * o.fh;
+    out.gas_momentum[0][f] = sign * o.fmx;
+    out.gas_momentum[1][f] = sign * o.fmy;
+    out.gas_kinetic[f] = sign * o.fk;
+    out.solid_mass[f] = sign * o.fs;
+    out.slip[f] = sign * o.w;
+    w.trial.outflow_gas += o.fg;
+    w.trial.outflow_enthalpy += o.fh;
+    if assemble {
+        w.trial.jacobian_diagonal[c] += o.coef;
     }
 }
