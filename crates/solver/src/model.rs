@@ -526,34 +526,11 @@ impl FaceConstants {
         v: f64,
         advect2: bool,
     ) {
-        let (uhg_lo, uhg_hi, uhs_lo, uhs_hi, sg_lo, sg_hi, ss_lo, ss_hi) = if axis == 0 {
-            (
-                w.mob.gas_hat[0][lo],
-                w.mob.gas_hat[0][hi],
-                w.mob.solid_hat[0][lo],
-                w.mob.solid_hat[0][hi],
-                w.cell.slope_gas[0][lo],
-                w.cell.slope_gas[0][hi],
-                w.cell.slope_solid[0][lo],
-                w.cell.slope_solid[0][hi],
-            )
-        } else {
-            (
-                w.mob.gas_hat[1][lo],
-                w.mob.gas_hat[1][hi],
-                w.mob.solid_hat[1][lo],
-                w.mob.solid_hat[1][hi],
-                w.cell.slope_gas[1][lo],
-                w.cell.slope_gas[1][hi],
-                w.cell.slope_solid[1][lo],
-                w.cell.slope_solid[1][hi],
-            )
-        };
-        let (bg, bs) = if axis == 0 {
-            (&w.mob.beta_gas[0], &w.mob.beta_solid[0])
-        } else {
-            (&w.mob.beta_gas[1], &w.mob.beta_solid[1])
-        };
+        let (uhg, uhs) = (&w.mob.gas_hat[axis], &w.mob.solid_hat[axis]);
+        let (uhg_lo, uhg_hi, uhs_lo, uhs_hi) = (uhg[lo], uhg[hi], uhs[lo], uhs[hi]);
+        let (sg, ss) = (&w.cell.slope_gas[axis], &w.cell.slope_solid[axis]);
+        let (sg_lo, sg_hi, ss_lo, ss_hi) = (sg[lo], sg[hi], ss[lo], ss[hi]);
+        let (bg, bs) = (&w.mob.beta_gas[axis], &w.mob.beta_solid[axis]);
         self.bg[f] = 0.5 * (bg[lo] + bg[hi]);
         self.bs[f] = 0.5 * (bs[lo] + bs[hi]);
         self.ug0[f] = 0.5 * (uhg_lo + uhg_hi);

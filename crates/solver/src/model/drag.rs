@@ -178,23 +178,10 @@ impl Model {
             if !phase.includes_gas() || w.ex.gas_mass[c] <= floor {
                 continue;
             }
-            let (uhg, bgv, uhs, bsv, us) = if pc.axis == 0 {
-                (
-                    &mut w.mob.gas_hat[0],
-                    &mut w.mob.beta_gas[0],
-                    &mut w.mob.solid_hat[0],
-                    &mut w.mob.beta_solid[0],
-                    w.solid.velocity[0][c],
-                )
-            } else {
-                (
-                    &mut w.mob.gas_hat[1],
-                    &mut w.mob.beta_gas[1],
-                    &mut w.mob.solid_hat[1],
-                    &mut w.mob.beta_solid[1],
-                    w.solid.velocity[1][c],
-                )
-            };
+            let a = pc.axis;
+            let (uhg, bgv) = (&mut w.mob.gas_hat[a], &mut w.mob.beta_gas[a]);
+            let (uhs, bsv) = (&mut w.mob.solid_hat[a], &mut w.mob.beta_solid[a]);
+            let us = w.solid.velocity[a][c];
             uhg[c] = u_wall;
             bgv[c] = 0.0;
             let ms = w.ex.solid_mass[c];
