@@ -384,6 +384,7 @@ struct BoundaryContext<'a> {
 /// the face velocities of both phases, the upwind fluxes, and with `assemble` the
 /// Jacobian's face coefficients into `coef` (grid face indexing).
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn interior_row(
     fc: &FaceConstants,
     trial: &Trial,
@@ -431,8 +432,12 @@ fn interior_row(
     let o_k = &mut out.gas_kinetic[fr.clone()];
     let o_s = &mut out.solid_mass[fr.clone()];
     let o_w = &mut out.slip[fr.clone()];
-    let coef = &mut coef[fr];
+    let coef = &mut coef[fr.clone()];
     let (area, d, scale) = (geo.area, geo.d, geo.jacobian_scale);
+    // Every index below is in bounds; saying so once lets the loop run without checks.
+    let (n_faces, n_cells) = (fr.len(), pl.len());
+    assert!(row.k.end <= n_faces && row.k.start >= row.offset);
+    assert!(row.k.end - row.offset <= n_cells && row.k.end <= ph.len());
     for k in row.k {
         let (il, ih) = (k - row.offset, k);
         let dp = (ph[ih] - pl[il]) / d;
@@ -462,6 +467,7 @@ fn interior_row(
 }
 
 /// A boundary face seen from its interior cell `c`, fluxes positive outward.
+#[inline(always)]
 fn boundary_face(
     w: &Work,
     ctx: &BoundaryContext<'_>,
