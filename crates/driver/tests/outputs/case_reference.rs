@@ -21,6 +21,7 @@ const ENUMS: &[&str] = &[
     "ExchangeSlip",
     "SolidStress",
     "SolidPressureGradient",
+    "SolidCellView",
     "RegimeTemperature",
     "PhiNormalization",
     "VerdictBasis",
@@ -57,6 +58,9 @@ fn trace_enums(tracer: &mut Tracer) {
         .unwrap();
     tracer
         .trace_simple_type::<ignis_solver::SolidPressureGradient>()
+        .unwrap();
+    tracer
+        .trace_simple_type::<ignis_solver::SolidCellView>()
         .unwrap();
     tracer
         .trace_simple_type::<ignis_laws::RegimeTemperature>()
