@@ -480,9 +480,11 @@ fn hot_spot_rates(case: &Case) -> Vec<(f64, Vec<(usize, f64)>)> {
 }
 
 /// Sets the A8 sources for the next step: `q_k = θk ρk Cpk (T_hot − T0) / t_heat` in each
-/// phase of each cell of an active hot spot, with θk ρk = Mk / V of the cell *now* (so each
-/// phase heats at the rate (T_hot − T0)/t_heat whatever flows in or out or burns, and a phase
-/// absent from the cell gets nothing). Clears the sources when no hot spot is active.
+/// phase of each cell of an active hot spot, with θk ρk = Mk / V of the cell *now* — for the
+/// solid the mass the exchange heats (`Model::exchange_solid_mass`: the particles of the
+/// cell, not the smooth solid of the volume fraction) — so each phase heats at the rate
+/// (T_hot − T0)/t_heat whatever flows in or out or burns, and a phase absent from the cell
+/// gets nothing. Clears the sources when no hot spot is active.
 fn set_hot_spot_sources(
     model: &mut Model,
     spots: &[(f64, Vec<(usize, f64)>)],
@@ -498,7 +500,7 @@ fn set_hot_spot_sources(
     let (cps, cpg) = (model.material().cp_solid, model.material().cp_gas);
     qs.fill(0.0);
     qg.fill(0.0);
-    let ms = &model.cells().solid_mass;
+    let ms = model.exchange_solid_mass();
     let mg = &model.gas().mass;
     for ((_, rates), _) in spots.iter().zip(active).filter(|(_, &a)| a) {
         for &(c, rate) in rates {
@@ -2095,4 +2097,58 @@ pub fn describe(loaded: &LoadedCase) -> String {
         c.end_time,
         c.output.interval
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ignis_grid::Boundaries;
+    use ignis_laws::PBX9501;
+    use ignis_solver::Params;
+
+    /// A8: the solid's source is sized by the solid the exchange heats, so each phase heats
+    /// at the rate (T_hot − T0)/t_heat and a cell without particles of its own — a
+    /// burnt-out hot cell, which still holds the smooth solid of its neighbours' particles
+    /// — gives its solid nothing (before, that smooth solid's share went to the cell's gas,
+    /// the exchange giving a source on an absent phase to the other phase).
+    #[test]
+    fn hot_spot_source_follows_the_solid_the_exchange_heats() {
+        let m = PBX9501;
+        let grid = Grid::new(5, 5, 5e-3, 5e-3, [0.0, 0.0]).unwrap();
+        let centre = grid.cell(2, 2);
+        let (p, t) = (50.33e6, 300.0);
+        let particles = Particles::seed(&grid, 2, |c| {
+            (c != centre).then_some(CellSeed {
+                density: m.solid_density(p, t),
+                solid_fraction: 0.95,
+                temperature: t,
+                velocity: [0.0; 2],
+            })
+        })
+        .unwrap();
+        let gas = GasState::uniform(&grid, &m, 0.05, p, t, [0.0; 2]);
+        let b = Boundaries::all(BoundaryCondition::Pressure {
+            pressure: p,
+            temperature: t,
+        });
+        let mut model = Model::new(grid, b, m, Params::default(), gas, particles).unwrap();
+        let beside = grid.cell(1, 2);
+        let rate = 8.4e6;
+        let spots = vec![(1e-4, vec![(centre, rate), (beside, rate)])];
+        let n = grid.n_cells();
+        let (mut qs, mut qg) = (vec![0.0; n], vec![0.0; n]);
+        set_hot_spot_sources(&mut model, &spots, &[true], &mut qs, &mut qg);
+        let v = grid.cell_volume();
+        assert!(
+            model.cells().solid_mass[centre] > 0.1 * m.solid_density(p, t) * v,
+            "the centre holds its neighbours' smooth solid"
+        );
+        let heat = model.checkpoint();
+        assert_eq!(heat.heat_solid[centre], 0.0, "no particles: no solid source");
+        let want = model.exchange_solid_mass()[beside] / v * m.cp_solid * rate;
+        assert!(want > 0.0);
+        assert_eq!(heat.heat_solid[beside], want);
+        let want_g = model.gas().mass[centre] / v * m.cp_gas * rate;
+        assert_eq!(heat.heat_gas[centre], want_g);
+    }
 }

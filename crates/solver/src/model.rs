@@ -781,6 +781,14 @@ impl Model {
     pub fn cells(&self) -> &CellView {
         &self.view
     }
+    /// The solid mass per cell that the next step's exchange, reaction and heat sources
+    /// act on (the particles in the cell view of `Params::solid_cell_view`), kg/m. It
+    /// differs from the smooth [`CellView::solid_mass`] of the volume fraction where
+    /// particles straddle cells, and is zero in a cell without particles of its own (a
+    /// burnt-out hot cell still holds the smooth solid of its neighbours' particles).
+    pub fn exchange_solid_mass(&self) -> &[f64] {
+        &self.w.solid.mass_near
+    }
     /// The solid particles.
     pub fn particles(&self) -> &ignis_pic::Particles {
         self.solid.particles()
