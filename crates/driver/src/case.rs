@@ -261,9 +261,27 @@ pub struct Numerics {
     /// How many times a rejected step is retried with half the Δt before the run fails
     /// (exit 3), in 0..=60. Default 12.
     pub max_retries: u32,
+    /// Which solid mass sizes the hot-spot source on the solid (decision A8, docs/model.md).
+    /// Default [`HotSpotSolidMass::Smooth`].
+    pub hot_spot_solid_mass: HotSpotSolidMass,
     /// The solver's own parameters ([`ignis_solver::Params`]: linear solver, tolerances,
     /// CFL factors, advection scheme, reaction model, ...). Default: the solver's defaults.
     pub solver: Params,
+}
+
+/// Which solid mass of a hot-spot cell sizes its solid source `q_s = (Ms/V) Cps (T_hot −
+/// T0)/t_heat` (decision A8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HotSpotSolidMass {
+    /// The smooth (node → cell) solid of the volume fraction. Default. Where the cell has
+    /// no particles of its own but smooth solid — the hot cell once it has burnt out — the
+    /// exchange has no solid to heat and gives the source to the cell's gas.
+    #[default]
+    Smooth,
+    /// The solid the exchange heats (the particles in the cell view): the solid heats at
+    /// exactly (T_hot − T0)/t_heat and a cell without particles gets no solid source.
+    Exchange,
 }
 
 impl Default for Numerics {
@@ -275,6 +293,7 @@ impl Default for Numerics {
             min_dt: 1e-15,
             max_steps: None,
             max_retries: 12,
+            hot_spot_solid_mass: HotSpotSolidMass::Smooth,
             solver: Params::default(),
         }
     }

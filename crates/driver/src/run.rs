@@ -98,7 +98,7 @@ use ignis_solver::{GasState, Model, StepError, StepInfo};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use crate::case::Case;
+use crate::case::{Case, HotSpotSolidMass};
 use crate::checkpoint::{read_checkpoint, write_checkpoint, CheckpointError};
 use crate::diagnostics::{parse_ron, InputError};
 use crate::output::history::{read_history, HistoryRow, HistoryWriter};
@@ -481,12 +481,13 @@ fn hot_spot_rates(case: &Case) -> Vec<(f64, Vec<(usize, f64)>)> {
 
 /// Sets the A8 sources for the next step: `q_k = θk ρk Cpk (T_hot − T0) / t_heat` in each
 /// phase of each cell of an active hot spot, with θk ρk = Mk / V of the cell *now* — for the
-/// solid the mass the exchange heats (`Model::exchange_solid_mass`: the particles of the
-/// cell, not the smooth solid of the volume fraction) — so each phase heats at the rate
-/// (T_hot − T0)/t_heat whatever flows in or out or burns, and a phase absent from the cell
-/// gets nothing. Clears the sources when no hot spot is active.
+/// solid the smooth solid of the volume fraction or, with [`HotSpotSolidMass::Exchange`],
+/// the solid the exchange heats (`Model::exchange_solid_mass`) — so each phase heats at the
+/// rate (T_hot − T0)/t_heat whatever flows in or out or burns. Clears the sources when no
+/// hot spot is active.
 fn set_hot_spot_sources(
     model: &mut Model,
+    basis: HotSpotSolidMass,
     spots: &[(f64, Vec<(usize, f64)>)],
     active: &[bool],
     qs: &mut [f64],
@@ -500,7 +501,10 @@ fn set_hot_spot_sources(
     let (cps, cpg) = (model.material().cp_solid, model.material().cp_gas);
     qs.fill(0.0);
     qg.fill(0.0);
-    let ms = model.exchange_solid_mass();
+    let ms = match basis {
+        HotSpotSolidMass::Smooth => &model.cells().solid_mass,
+        HotSpotSolidMass::Exchange => model.exchange_solid_mass(),
+    };
     let mg = &model.gas().mass;
     for ((_, rates), _) in spots.iter().zip(active).filter(|(_, &a)| a) {
         for &(c, rate) in rates {
@@ -1427,7 +1431,14 @@ fn run_loop(
         let active: Vec<bool> = sched.heating.iter().map(|&h| !reached(t, h)).collect();
         let any = active.iter().any(|&a| a);
         if any || was_active {
-            set_hot_spot_sources(&mut model, &spots, &active, &mut qs, &mut qg);
+            set_hot_spot_sources(
+                &mut model,
+                case.numerics.hot_spot_solid_mass,
+                &spots,
+                &active,
+                &mut qs,
+                &mut qg,
+            );
         }
         was_active = any;
 
@@ -2106,13 +2117,13 @@ mod tests {
     use ignis_laws::PBX9501;
     use ignis_solver::Params;
 
-    /// A8: the solid's source is sized by the solid the exchange heats, so each phase heats
-    /// at the rate (T_hot − T0)/t_heat and a cell without particles of its own — a
-    /// burnt-out hot cell, which still holds the smooth solid of its neighbours' particles
-    /// — gives its solid nothing (before, that smooth solid's share went to the cell's gas,
-    /// the exchange giving a source on an absent phase to the other phase).
+    /// A8 with `HotSpotSolidMass::Exchange`: the solid's source is sized by the solid the
+    /// exchange heats, so a cell without particles of its own — a burnt-out hot cell, which
+    /// still holds the smooth solid of its neighbours' particles — gives its solid nothing;
+    /// with the default `Smooth` that smooth solid sizes a source the exchange then gives
+    /// to the cell's gas.
     #[test]
-    fn hot_spot_source_follows_the_solid_the_exchange_heats() {
+    fn hot_spot_source_follows_the_chosen_solid_mass() {
         let m = PBX9501;
         let grid = Grid::new(5, 5, 5e-3, 5e-3, [0.0, 0.0]).unwrap();
         let centre = grid.cell(2, 2);
@@ -2136,19 +2147,25 @@ mod tests {
         let rate = 8.4e6;
         let spots = vec![(1e-4, vec![(centre, rate), (beside, rate)])];
         let n = grid.n_cells();
-        let (mut qs, mut qg) = (vec![0.0; n], vec![0.0; n]);
-        set_hot_spot_sources(&mut model, &spots, &[true], &mut qs, &mut qg);
         let v = grid.cell_volume();
+        let smooth = model.cells().solid_mass[centre];
         assert!(
-            model.cells().solid_mass[centre] > 0.1 * m.solid_density(p, t) * v,
+            smooth > 0.1 * m.solid_density(p, t) * v,
             "the centre holds its neighbours' smooth solid"
         );
-        let heat = model.checkpoint();
-        assert_eq!(heat.heat_solid[centre], 0.0, "no particles: no solid source");
-        let want = model.exchange_solid_mass()[beside] / v * m.cp_solid * rate;
-        assert!(want > 0.0);
-        assert_eq!(heat.heat_solid[beside], want);
-        let want_g = model.gas().mass[centre] / v * m.cp_gas * rate;
-        assert_eq!(heat.heat_gas[centre], want_g);
+        let (mut qs, mut qg) = (vec![0.0; n], vec![0.0; n]);
+        for basis in [HotSpotSolidMass::Exchange, HotSpotSolidMass::Smooth] {
+            set_hot_spot_sources(&mut model, basis, &spots, &[true], &mut qs, &mut qg);
+            let heat = model.checkpoint();
+            let (centre_mass, beside_mass) = match basis {
+                HotSpotSolidMass::Exchange => (0.0, model.exchange_solid_mass()[beside]),
+                HotSpotSolidMass::Smooth => (smooth, model.cells().solid_mass[beside]),
+            };
+            assert_eq!(heat.heat_solid[centre], centre_mass / v * m.cp_solid * rate);
+            assert!(beside_mass > 0.0);
+            assert_eq!(heat.heat_solid[beside], beside_mass / v * m.cp_solid * rate);
+            let want_g = model.gas().mass[centre] / v * m.cp_gas * rate;
+            assert_eq!(heat.heat_gas[centre], want_g);
+        }
     }
 }

@@ -25,6 +25,7 @@ const ENUMS: &[&str] = &[
     "RegimeTemperature",
     "PhiNormalization",
     "VerdictBasis",
+    "HotSpotSolidMass",
     "VtkOutput",
 ];
 
@@ -70,6 +71,9 @@ fn trace_enums(tracer: &mut Tracer) {
         .unwrap();
     tracer
         .trace_simple_type::<ignis::case::VerdictBasis>()
+        .unwrap();
+    tracer
+        .trace_simple_type::<ignis::case::HotSpotSolidMass>()
         .unwrap();
     tracer
         .trace_simple_type::<ignis::output::vtk::VtkOutput>()
