@@ -14,9 +14,9 @@ pub enum BurnRate<'a> {
     /// The same rate for every particle.
     Uniform(f64),
     /// One rate per cell; a particle burns at the rate of the cell holding it, or with
-    /// [`crate::TransferParams::cell_overlap`] by the factor `Σ_c w_pc e^{−R_c Δt}` of the
-    /// cells its square overlaps (each cell then loses `(1 − e^{−R_c Δt}) Σ_p w_pc m_p`,
-    /// the burn of the cell view's mass).
+    /// [`crate::TransferParams::cell_overlap`] by the fraction `Σ_c w_pc (1 − e^{−R_c Δt})`
+    /// of the cells its square overlaps (each cell then loses `(1 − e^{−R_c Δt}) Σ_p w_pc
+    /// m_p`, the burn of the cell view's mass, plus the shares of particles deleted).
     PerCell(&'a [f64]),
     /// One rate per particle (in particle order).
     PerParticle(&'a [f64]),
@@ -84,17 +84,19 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
                     let cells = g.overlap(ch.x[k], ch.y[k], half_width(ch.volume[k]));
                     let m = ch.mass[k];
                     // Each overlapped cell's share burns at that cell's rate.
+                    // The burnt fraction `Σ w (1 − e^{−R Δt})`, from `expm1` so that
+                    // shares in cells that do not burn give exactly nothing.
                     let mut lost = [0.0; 4];
-                    let mut f = 0.0;
+                    let mut burnt = 0.0;
                     for (q, &(cell, w)) in cells.iter().enumerate() {
                         if w > 0.0 {
-                            let fc = (-r[cell] * dt).exp();
-                            f += w * fc;
-                            lost[q] = w * m * (1.0 - fc);
+                            let bc = -(-r[cell] * dt).exp_m1();
+                            burnt += w * bc;
+                            lost[q] = w * m * bc;
                         }
                     }
-                    let mut m_new = m * f;
-                    let mut v_new = ch.volume[k] * f;
+                    let mut m_new = m - m * burnt;
+                    let mut v_new = ch.volume[k] - ch.volume[k] * burnt;
                     if m_new < spent * ch.mass0[k] {
                         // Deleted: the remainder goes to the cells by their shares.
                         for (q, &(_, w)) in cells.iter().enumerate() {

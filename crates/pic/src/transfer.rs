@@ -516,7 +516,9 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
 
     /// Particle → cell, nearest cell: each particle's mass, momentum, m·T and volume go
     /// to the cell holding it. Exactly conservative and local, but θs jumps when a
-    /// particle crosses a cell edge. Overwrites `cells`.
+    /// particle crosses a cell edge. With [`TransferParams::cell_overlap`] they go to the
+    /// cells the particle's square overlaps, by the overlap fractions (continuous in the
+    /// particle's position). Overwrites `cells`.
     ///
     /// # Panics
     /// If `cells` belongs to another grid.

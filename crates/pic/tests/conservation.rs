@@ -324,6 +324,15 @@ fn cell_overlap_view_burns_and_heats_what_the_cells_hold() {
         .sum();
     close(given, owed, 1e-13, scale, "overlap heat");
 
+    // Cells that do not burn give exactly nothing: a zero rate everywhere leaves every
+    // particle's mass unchanged to the bit and the gas sums at zero.
+    let m_before = p.mass().to_vec();
+    let zero = vec![0.0; grid.n_cells()];
+    let mut none = CellSums::new(&grid);
+    tr.burn(&mut p, BurnRate::PerCell(&zero), 1e-4, &mut none);
+    assert!(p.mass().iter().zip(&m_before).all(|(a, b)| a == b));
+    assert!(none.mass.iter().all(|&m| m == 0.0));
+
     // Burn without deletion: each cell loses exactly its share.
     let rate: Vec<f64> = (0..grid.n_cells())
         .map(|c| [0.0, 50.0, 2e3, 9e3][c % 4])

@@ -298,7 +298,9 @@ struct SolidCells {
     mass_near: Vec<f64>,
     /// The solid temperature the exchange sees, K.
     temperature: Vec<f64>,
-    /// Smooth solid velocity (x, y), after stage 3 that of u*, m/s.
+    /// Smooth solid cell velocity (x, y), m/s: the gathered one at stage 1, that of u*
+    /// after stage 3, the velocity after drag (and pressure, with `cells`) after the
+    /// commit, and the gathered one again once the step is done.
     velocity: [Vec<f64>; 2],
 }
 
@@ -784,8 +786,9 @@ impl Model {
     /// The solid mass per cell that the next step's exchange, reaction and heat sources
     /// act on (the particles in the cell view of `Params::solid_cell_view`), kg/m. It
     /// differs from the smooth [`CellView::solid_mass`] of the volume fraction where
-    /// particles straddle cells, and is zero in a cell without particles of its own (a
-    /// burnt-out hot cell still holds the smooth solid of its neighbours' particles).
+    /// particles straddle cells, and with the nearest-cell view it is zero in a cell
+    /// without particle centres (a burnt-out hot cell still holds the smooth solid of its
+    /// neighbours' particles).
     pub fn exchange_solid_mass(&self) -> &[f64] {
         &self.w.solid.mass_near
     }
