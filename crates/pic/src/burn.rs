@@ -112,14 +112,8 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
                     lost[0] = (m - m_new) - others;
                     let (ux, uy) = (ch.vx[k], ch.vy[k]);
                     for (q, &(cell, _)) in cells.iter().enumerate() {
-                        let dm = lost[q];
-                        if dm != 0.0 {
-                            let e = &mut win[cell - lo];
-                            e[0] += dm;
-                            e[1] += dm * ux;
-                            e[2] += dm * uy;
-                            e[3] += dm * ch.temperature[k];
-                            e[4] += 0.5 * dm * (ux * ux + uy * uy);
+                        if lost[q] != 0.0 {
+                            give(&mut win[cell - lo], lost[q], ux, uy, ch.temperature[k]);
                         }
                     }
                     ch.mass[k] = m_new;
@@ -163,12 +157,7 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
                 let dm = m - m_new;
                 if dm != 0.0 {
                     let (ux, uy) = (ch.vx[k], ch.vy[k]);
-                    let e = &mut win[cell - lo];
-                    e[0] += dm;
-                    e[1] += dm * ux;
-                    e[2] += dm * uy;
-                    e[3] += dm * ch.temperature[k];
-                    e[4] += 0.5 * dm * (ux * ux + uy * uy);
+                    give(&mut win[cell - lo], dm, ux, uy, ch.temperature[k]);
                 }
                 ch.mass[k] = m_new;
                 ch.volume[k] = v_new;
@@ -220,4 +209,15 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
         }
         BurnInfo { deleted }
     }
+}
+
+/// Adds burnt mass `dm` of a particle at velocity `(ux, uy)` and temperature `t` to a cell's
+/// sums: mass, momentum x and y, m·T, kinetic energy.
+#[inline(always)]
+fn give(e: &mut [f64; 5], dm: f64, ux: f64, uy: f64, t: f64) {
+    e[0] += dm;
+    e[1] += dm * ux;
+    e[2] += dm * uy;
+    e[3] += dm * t;
+    e[4] += 0.5 * dm * (ux * ux + uy * uy);
 }

@@ -12,7 +12,9 @@
 //!   the burn uses the same cells ([`ignis_pic::BurnRate::PerCell`]), so enthalpy and
 //!   burnt mass are exact and a hot spot keeps its heat (a node round trip would smear
 //!   every temperature increment over 3 × 3 cells each step — a numerical conduction
-//!   the model does not have).
+//!   the model does not have). With `Params::solid_cell_view = Overlap` the same three
+//!   go by each particle's overlap shares instead of its centre's cell
+//!   ([`ignis_pic::TransferParams::cell_overlap`]).
 
 use ignis_grid::{Boundaries, Grid, Side};
 use ignis_laws::Material;

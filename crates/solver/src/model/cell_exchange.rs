@@ -59,7 +59,8 @@ impl Model {
             let p = self.gas.pressure[c];
             let mg = self.gas.mass[c];
             let tg = self.gas.temperature[c];
-            // Nearest-cell solid (see solid.rs): what the particles of this cell hold.
+            // The exchange's solid (see solid.rs): what the particles of this cell hold
+            // (nearest cell, or their overlap shares).
             let ms = mst_[c];
             // A cell with no particle centre but smooth solid mass (particles of the
             // neighbouring cells reach into it through the shape functions) keeps that
@@ -143,7 +144,7 @@ impl Model {
                         message: e.to_string(),
                     }
                 })?;
-            // The solid mass the exchange acted on (nearest-cell, or the smooth solid
+            // The solid mass the exchange acted on (its cell view, or the smooth solid
             // with `smooth_solid_exchange`): it shares the step's pressure work.
             ms1t_[c] = out.solid_mass;
             if ms == 0.0 && smooth_solid && !smooth_exchange {
