@@ -16,7 +16,10 @@
 //!
 //! `σ = A tr(ε̇) I + 2B ε̇` the isotropic part with `B = μ + GΔt`, `A = μ2 − μ − GΔt`,
 //! and `P = 2GΔt` on the yield circle (0 inside). `K` is symmetric positive semi-definite
-//! (each particle adds `Bᵀ D B` with `D` its positive semi-definite stress tangent).
+//! (each particle adds `Bᵀ D B` with `D` its positive semi-definite stress tangent). An
+//! optional per-cell bulk coefficient (`cell_bulk` of
+//! [`Transfer::assemble_stiffness`], ≥ 0) adds to `A` of the particles of that cell: an
+//! isotropic stress linear in `tr ε̇` such as a contact stress advanced by backward Euler.
 //!
 //! With bilinear shape functions a particle couples the four nodes of its cell, so `K`
 //! is a 9-point stencil of 2 × 2 blocks, stored per node ([`NodalStiffness`]).
@@ -135,20 +138,27 @@ impl<S: ShapeFunction<2>> Transfer<S, 2> {
     /// Assembles the nodal stiffness `K` of the stress the particles will carry at the end
     /// of a step of length `lin.dt` (module text) into `out` (overwritten). The particles'
     /// positions, volumes and stresses `τⁿ` are those of the last
-    /// [`Transfer::particles_to_grid`]. Deterministic for any thread count (the chunked
-    /// scatter of the P2G).
+    /// [`Transfer::particles_to_grid`]. `cell_bulk`, if given, adds per cell a bulk
+    /// coefficient (Pa s, one value per cell) to μ2 of the particles whose centres lie in
+    /// that cell: an isotropic stress linear in `tr ε̇` such as a contact stress
+    /// `Π(θs)` advanced by backward Euler, `Δt θs dΠ/dθs`. Deterministic for any thread
+    /// count (the chunked scatter of the P2G).
     ///
     /// # Panics
-    /// If `out` was made for another grid.
+    /// If `out` was made for another grid, or `cell_bulk` has not one value per cell.
     pub fn assemble_stiffness(
         &mut self,
         particles: &Particles,
         lin: &StressLinearisation,
+        cell_bulk: Option<&[f64]>,
         out: &mut NodalStiffness,
     ) {
         let g = self.geometry();
         let nn = (g.nx + 1) * (g.ny + 1);
         assert_eq!(out.blocks.len(), nn, "NodalStiffness of another grid");
+        if let Some(b) = cell_bulk {
+            assert_eq!(b.len(), g.nx * g.ny, "cell_bulk of another grid");
+        }
         let n = particles.len();
         let n_chunks = n.div_ceil(CHUNK);
         let shape = *self.shape();
@@ -176,7 +186,11 @@ impl<S: ShapeFunction<2>> Transfer<S, 2> {
             for p in chunk_range(c, n) {
                 let st = stencil(&shape, &g, x[p], y[p]);
                 let v = vol[p];
-                let (a_v, b_v) = (v * a_iso, v * b_iso);
+                let a_p = match cell_bulk {
+                    Some(bulk) => a_iso + bulk[g.cell_of(x[p], y[p])],
+                    None => a_iso,
+                };
+                let (a_v, b_v) = (v * a_p, v * b_iso);
                 let t = [txx[p], txy[p], tyy[p]];
                 let t2 = t[0] * t[0] + t[2] * t[2] + 2.0 * t[1] * t[1];
                 // Plastic tangent: the unit deviatoric direction, scaled so that the
@@ -323,11 +337,50 @@ mod tests {
         f
     }
 
+    /// A per-cell bulk coefficient acts as that much more μ2 on the particles of the cell.
+    #[test]
+    fn cell_bulk_adds_to_the_bulk_viscosity_of_the_cells_particles() {
+        let (grid, mut t, p, lin) = setup();
+        let extra = 2.5e3;
+        let mut k_cells = NodalStiffness::new(grid.nx(), grid.ny());
+        t.assemble_stiffness(&p, &lin, Some(&vec![extra; grid.n_cells()]), &mut k_cells);
+        let more = StressLinearisation {
+            bulk_viscosity: lin.bulk_viscosity + extra,
+            ..lin
+        };
+        let mut k_more = NodalStiffness::new(grid.nx(), grid.ny());
+        t.assemble_stiffness(&p, &more, None, &mut k_more);
+        let scale = k_more
+            .blocks
+            .iter()
+            .flat_map(|b| b.iter())
+            .fold(0.0f64, |a, &v| a.max(v.abs()));
+        for (a, b) in k_cells.blocks.iter().zip(&k_more.blocks) {
+            for (x, y) in a.iter().zip(b) {
+                assert!((x - y).abs() <= 1e-13 * scale, "{x} {y}");
+            }
+        }
+        // Only the cell that has the coefficient changes: K differs from the plain one
+        // exactly on the four nodes of cell 5 (bilinear: a particle couples the nodes of
+        // its own cell).
+        let mut one = vec![0.0; grid.n_cells()];
+        one[5] = extra;
+        let mut k_one = NodalStiffness::new(grid.nx(), grid.ny());
+        t.assemble_stiffness(&p, &lin, Some(&one), &mut k_one);
+        let mut k_plain = NodalStiffness::new(grid.nx(), grid.ny());
+        t.assemble_stiffness(&p, &lin, None, &mut k_plain);
+        let cell_nodes = grid.cell_nodes(5);
+        for n in 0..k_one.n_nodes() {
+            let differs = k_one.blocks[n] != k_plain.blocks[n];
+            assert_eq!(differs, cell_nodes.contains(&n), "node {n}");
+        }
+    }
+
     #[test]
     fn stiffness_is_the_linearised_stress_force_and_symmetric() {
         let (grid, mut t, p, lin) = setup();
         let mut k = NodalStiffness::new(grid.nx(), grid.ny());
-        t.assemble_stiffness(&p, &lin, &mut k);
+        t.assemble_stiffness(&p, &lin, None, &mut k);
         let nn = k.n_nodes();
         let v: Vec<[f64; 2]> = (0..nn)
             .map(|n| [(n as f64 * 0.37).sin(), (n as f64 * 0.91).cos()])

@@ -17,7 +17,7 @@ use crate::params::{
     SolidPressureGradient, StageSeconds, StepError, StepInfo,
 };
 use crate::pressure::PressureSystem;
-use crate::solid::SolidPhase;
+use crate::solid::{ContactCells, SolidPhase};
 
 mod cell_exchange;
 mod commit;
@@ -302,6 +302,11 @@ struct SolidCells {
     /// after stage 3, the velocity after drag (and pressure, with `cells`) after the
     /// commit, and the gathered one again once the step is done.
     velocity: [Vec<f64>; 2],
+    /// The contact stress Π of each cell at the start of the step, Pa ([`ContactStress`];
+    /// zero when it is off).
+    contact: Vec<f64>,
+    /// Its slope `dΠ/dθs`, Pa.
+    contact_modulus: Vec<f64>,
 }
 
 /// Per-step constants of the cells, evaluated once before the outer iterations.
@@ -439,6 +444,8 @@ impl Work {
                 mass_near: c(),
                 temperature: c(),
                 velocity: [c(), c()],
+                contact: c(),
+                contact_modulus: c(),
             },
             cell: StepCells {
                 rho_gas: c(),
@@ -946,6 +953,23 @@ impl Model {
         lap(&mut stages.exchange, &mut clock);
 
         // 3. Explicit forces, implicit drag in closed form per cell.
+        let with_contact = self.params.contact.is_on();
+        if with_contact {
+            for c in 0..self.grid.n_cells() {
+                let theta_g = self.view.theta_g[c];
+                let (pi, slope) = if self.w.solid.mass[c] > 0.0 {
+                    self.params.contact.at(theta_g)
+                } else {
+                    (0.0, 0.0)
+                };
+                self.w.solid.contact[c] = pi;
+                self.w.solid.contact_modulus[c] = slope;
+            }
+        }
+        let contact = with_contact.then_some(ContactCells {
+            stress: &self.w.solid.contact,
+            modulus: &self.w.solid.contact_modulus,
+        });
         let solid_iterations = self
             .solid
             .predict(
@@ -955,6 +979,7 @@ impl Model {
                 self.time,
                 &mut self.w.solid.velocity,
                 self.params.solid_fixed,
+                contact,
                 self.params.solid_tolerance,
                 self.params.solid_max_iterations,
             )

@@ -102,6 +102,60 @@ pub enum SolidPressureGradient {
     Cells,
 }
 
+/// A contact (skeleton) stress of the solid that resists pore collapse apart from the
+/// shared pressure (docs/numerics.md, "The contact stress"; not in the paper): in a cell
+/// whose gas fraction θg at the start of the step is below `gas_fraction` the solid
+/// carries the isotropic stress `Π = stress · (gas_fraction / θg − 1)`, θg floored at
+/// `gas_fraction / 1000` (Π ≤ 999 `stress`); the gas does not see Π. With
+/// [`SolidStress::Explicit`] it is an explicit nodal force and bounds Δt
+/// ([`DtLimit::ContactCfl`]); with [`SolidStress::Implicit`] its change over the step is
+/// in the solid's stiffness too (backward Euler) and it sets no Δt limit. Off when
+/// `gas_fraction` is 0 (default).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ContactStress {
+    /// Gas fraction below which the contact stress acts, in [0, 1); 0 turns it off.
+    /// Default 0.
+    pub gas_fraction: f64,
+    /// Its scale, Pa (`Π` at θg = `gas_fraction`/2). Default 4e7 (PBX 9501's yield
+    /// stress Y).
+    pub stress: f64,
+}
+
+impl Default for ContactStress {
+    fn default() -> Self {
+        Self {
+            gas_fraction: 0.0,
+            stress: 4e7,
+        }
+    }
+}
+
+impl ContactStress {
+    /// Smallest θg the law evaluates, as a fraction of `gas_fraction`.
+    const FLOOR: f64 = 1e-3;
+
+    /// Whether the contact stress acts at all.
+    pub fn is_on(&self) -> bool {
+        self.gas_fraction > 0.0
+    }
+
+    /// `(Π, dΠ/dθs)` at gas fraction `theta_g`, Pa (zero above `gas_fraction`).
+    pub fn at(&self, theta_g: f64) -> (f64, f64) {
+        let a = self.gas_fraction;
+        if theta_g.is_nan() || theta_g >= a {
+            return (0.0, 0.0);
+        }
+        let t = theta_g.max(a * Self::FLOOR);
+        let slope = if theta_g >= a * Self::FLOOR {
+            self.stress * a / (t * t)
+        } else {
+            0.0
+        };
+        (self.stress * (a / t - 1.0), slope)
+    }
+}
+
 /// Numerical parameters of [`crate::Model`]. A RON case names only the fields it
 /// changes (`#[serde(default)]`); unknown fields are errors.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -156,6 +210,8 @@ pub struct Params {
     /// The cell view of the particles for the exchange, reaction, heat sources and burn.
     /// Default [`SolidCellView::Nearest`].
     pub solid_cell_view: SolidCellView,
+    /// The solid's contact stress against pore collapse. Default off.
+    pub contact: ContactStress,
     /// Relative residual tolerance of the conjugate gradient of the implicit solid
     /// momentum (`‖r‖ ≤ tol ‖b‖`), dimensionless. Default 1e-10.
     pub solid_tolerance: f64,
@@ -225,6 +281,7 @@ impl Default for Params {
             solid_stress: SolidStress::Explicit,
             solid_pressure_gradient: SolidPressureGradient::Cells,
             solid_cell_view: SolidCellView::Nearest,
+            contact: ContactStress::default(),
             solid_tolerance: 1e-10,
             solid_max_iterations: 2000,
             cfl_elastic: 0.4,
@@ -247,7 +304,19 @@ impl Params {
     /// would be valid.
     pub fn validate(&self) -> Result<(), SetupError> {
         let pos = |v: f64| v.is_finite() && v > 0.0;
-        let checks: [(&'static str, f64, bool, &'static str); 16] = [
+        let checks: [(&'static str, f64, bool, &'static str); 18] = [
+            (
+                "contact.gas_fraction",
+                self.contact.gas_fraction,
+                (0.0..1.0).contains(&self.contact.gas_fraction),
+                "in [0, 1)",
+            ),
+            (
+                "contact.stress",
+                self.contact.stress,
+                pos(self.contact.stress),
+                "> 0",
+            ),
             (
                 "step_overshoot",
                 self.step_overshoot,
@@ -376,6 +445,8 @@ impl Params {
 pub enum DtLimit {
     /// Solid elastic CFL `Δx/(c_G + |u|)`, `c_G = √(G/ρs)`.
     ElasticCfl,
+    /// CFL of the explicit contact stress, `Δx/(c_Π + |u|)`, `c_Π = √(dΠ/dθs / ρs)`.
+    ContactCfl,
     /// Advective CFL `Δx/|u|`.
     AdvectiveCfl,
     /// Explicit gas or solid viscosity.
@@ -578,4 +649,34 @@ pub enum SetupError {
     /// Particle set-up invalid.
     #[error("particles: {0}")]
     InvalidParticles(String),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn contact_stress_law_value_slope_and_floor() {
+        let law = ContactStress {
+            gas_fraction: 0.005,
+            stress: 4e8,
+        };
+        assert!(law.is_on() && !ContactStress::default().is_on());
+        for theta in [0.005, 0.01, 0.5, f64::NAN] {
+            assert_eq!(law.at(theta), (0.0, 0.0), "{theta}");
+        }
+        assert!((law.at(0.0025).0 - 4e8).abs() <= 1e-6);
+        // dΠ/dθs = −dΠ/dθg against a central difference.
+        for theta in [4e-3, 1e-3, 2e-5] {
+            let (_, slope) = law.at(theta);
+            let h = 1e-6 * theta;
+            let fd = -(law.at(theta + h).0 - law.at(theta - h).0) / (2.0 * h);
+            assert!((slope - fd).abs() <= 1e-6 * slope, "{theta}: {slope} {fd}");
+        }
+        // Below the floor (gas_fraction / 1000) Π stays at 999 `stress`, without slope.
+        for theta in [1e-9, 0.0] {
+            let (value, slope) = law.at(theta);
+            assert!((value - 999.0 * 4e8).abs() <= 1e-9 * value && slope == 0.0);
+        }
+    }
 }

@@ -114,6 +114,44 @@ pub(crate) struct SolidPhase {
     stiffness: NodalStiffness,
     momentum: SolidMomentum,
     mass_dt: Vec<f64>,
+    /// Nodal force of the contact stress (x, y), N/m per m.
+    contact_force: [Vec<f64>; 2],
+    /// Per cell, the backward-Euler bulk coefficient of the contact stress, `Δt dΠ/dθs`
+    /// (Pa s), for the implicit stiffness (see `predict`).
+    contact_bulk: Vec<f64>,
+}
+
+/// The contact stress of the cells for the solid's momentum update: its value Π and its
+/// slope `dΠ/dθs` (Pa), one value per cell.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ContactCells<'a> {
+    pub stress: &'a [f64],
+    pub modulus: &'a [f64],
+}
+
+/// The nodal force of an isotropic cell stress `−Π_c I` (compression positive), the
+/// weak form `f_n = Σ_c Π_c ∫_c ∇N_n dA` with the bilinear nodal functions: each cell
+/// pushes its four nodes outward by `Π_c Δy/2` in x and `Π_c Δx/2` in y. Cells outside
+/// the grid carry no stress: a held side (wall, confining pressure side) holds its nodes,
+/// an open one lets Π push them out.
+pub(crate) fn cell_stress_force(grid: &Grid, stress: &[f64], force: &mut [Vec<f64>; 2]) {
+    let (nx, ny) = (grid.nx(), grid.ny());
+    let (hx, hy) = (0.5 * grid.dx(), 0.5 * grid.dy());
+    let [fx, fy] = force;
+    for n in 0..grid.n_nodes() {
+        let (i, j) = grid.node_ij(n);
+        let at = |ci: usize, cj: usize| {
+            if ci < nx && cj < ny {
+                stress[grid.cell(ci, cj)]
+            } else {
+                0.0
+            }
+        };
+        let (im, jm) = (i.wrapping_sub(1), j.wrapping_sub(1));
+        let (sw, se, nw, ne) = (at(im, jm), at(i, jm), at(im, j), at(i, j));
+        fx[n] = hy * ((sw + nw) - (se + ne));
+        fy[n] = hx * ((sw + se) - (nw + ne));
+    }
 }
 
 impl SolidPhase {
@@ -189,6 +227,8 @@ impl SolidPhase {
             stiffness: NodalStiffness::new(grid.nx(), grid.ny()),
             momentum: SolidMomentum::new(nn),
             mass_dt: vec![0.0; nn],
+            contact_force: [vec![0.0; nn], vec![0.0; nn]],
+            contact_bulk: vec![0.0; n],
         };
         s.particles_to_grid(grid);
         Ok(s)
@@ -255,7 +295,13 @@ impl SolidPhase {
     /// Nodal predictor u* with the stress force (24), and the cell velocities of u* in
     /// `usx`, `usy`. Implicit ([`SolidStress::Implicit`]): `(M/Δt + K) u* = M uⁿ/Δt + fτ`
     /// with the walls' conditions ([`solid_node_conditions`] at `time`) as Dirichlet
-    /// values (crate::solid_momentum); explicit: `u* = u + Δt f/m`. Returns the CG
+    /// values (crate::solid_momentum); explicit: `u* = u + Δt f/m`. With `contact` the
+    /// nodal force of its stress Π ([`cell_stress_force`]) is added to f; with the
+    /// implicit stress its change over the step, `ΔΠ = −Δt θs dΠ/dθs tr ε̇` (backward
+    /// Euler, `dθs/dt = −θs tr ε̇`), is in the stiffness too, as the bulk coefficient
+    /// `Δt dΠ/dθs` of the cell's particles: their volumes sum to θs of the cell's area,
+    /// over which the explicit force integrates Π (a particle quadrature of the
+    /// linearisation, not the exact Jacobian of [`cell_stress_force`]). Returns the CG
     /// iterations, or the solve's outcome if it did not converge.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn predict(
@@ -266,6 +312,7 @@ impl SolidPhase {
         time: f64,
         velocity: &mut [Vec<f64>; 2],
         fixed: bool,
+        contact: Option<ContactCells<'_>>,
         tolerance: f64,
         max_iterations: usize,
     ) -> Result<usize, SolveInfo> {
@@ -273,14 +320,33 @@ impl SolidPhase {
         if self.is_empty() {
             return Ok(0);
         }
+        if let Some(cc) = contact {
+            cell_stress_force(grid, cc.stress, &mut self.contact_force);
+            // What a held side holds takes no contact force: the predictor below does
+            // not apply the node conditions (`advance` does), and an outward force on a
+            // held node would enter the cells' predicted velocities.
+            let force = &mut self.contact_force;
+            solid_node_conditions(grid, boundaries, time, |n, axis, _| force[axis][n] = 0.0);
+        }
+        let with_contact = contact.is_some();
+        let [cfx, cfy] = &self.contact_force;
+        let force = |n: usize| {
+            let (fx, fy) = (self.nodes.force_x[n], self.nodes.force_y[n]);
+            if with_contact {
+                (fx + cfx[n], fy + cfy[n])
+            } else {
+                (fx, fy)
+            }
+        };
         let mut iterations = 0;
         match self.stress {
             SolidStress::Explicit => {
                 for n in 0..grid.n_nodes() {
                     let m = self.nodes.mass[n];
                     if m > 0.0 && !fixed {
-                        self.nvx[n] = self.nodes.velocity_x[n] + dt * self.nodes.force_x[n] / m;
-                        self.nvy[n] = self.nodes.velocity_y[n] + dt * self.nodes.force_y[n] / m;
+                        let (fx, fy) = force(n);
+                        self.nvx[n] = self.nodes.velocity_x[n] + dt * fx / m;
+                        self.nvy[n] = self.nodes.velocity_y[n] + dt * fy / m;
                     } else {
                         self.nvx[n] = 0.0;
                         self.nvy[n] = 0.0;
@@ -297,10 +363,8 @@ impl SolidPhase {
                         let (ux, uy) = (self.nodes.velocity_x[n], self.nodes.velocity_y[n]);
                         sm.free[n] = [true, true];
                         sm.x[n] = [ux, uy];
-                        sm.rhs[n] = [
-                            md * ux + self.nodes.force_x[n],
-                            md * uy + self.nodes.force_y[n],
-                        ];
+                        let (fx, fy) = force(n);
+                        sm.rhs[n] = [md * ux + fx, md * uy + fy];
                     } else {
                         sm.free[n] = [false, false];
                         sm.x[n] = [0.0, 0.0];
@@ -313,8 +377,18 @@ impl SolidPhase {
                         sm.x[n][axis] = u;
                     });
                     self.lin.dt = dt;
-                    self.pic
-                        .assemble_stiffness(&self.particles, &self.lin, &mut self.stiffness);
+                    let bulk = contact.map(|cc| {
+                        for (b, &k) in self.contact_bulk.iter_mut().zip(cc.modulus) {
+                            *b = dt * k;
+                        }
+                        &self.contact_bulk[..]
+                    });
+                    self.pic.assemble_stiffness(
+                        &self.particles,
+                        &self.lin,
+                        bulk,
+                        &mut self.stiffness,
+                    );
                     let info = sm.solve(&self.stiffness, &self.mass_dt, tolerance, max_iterations);
                     if !info.converged {
                         return Err(info);
@@ -550,5 +624,61 @@ impl SolidPhase {
             }
         }
         best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An affine cell stress `Π = a + b x + c y`: at every interior node the weak-form
+    /// force is exactly `−∇Π ΔxΔy` (the node's area), and the forces of any stress sum
+    /// to what the boundary nodes carry (a uniform stress pushes only the edge nodes,
+    /// outward, by `Π` times their half-edges).
+    #[test]
+    fn cell_stress_force_is_the_gradient_times_the_node_area() {
+        let (nx, ny, lx, ly) = (7, 5, 0.7, 0.2);
+        let grid = Grid::new(nx, ny, lx, ly, [0.0, 0.0]).unwrap();
+        let (dx, dy) = (grid.dx(), grid.dy());
+        let (a, b, c) = (3.0e8, -2.0e9, 7.0e8);
+        let stress: Vec<f64> = (0..grid.n_cells())
+            .map(|k| {
+                let (i, j) = (k % nx, k / nx);
+                a + b * (i as f64 + 0.5) * dx + c * (j as f64 + 0.5) * dy
+            })
+            .collect();
+        let mut force = [vec![0.0; grid.n_nodes()], vec![0.0; grid.n_nodes()]];
+        cell_stress_force(&grid, &stress, &mut force);
+        for n in 0..grid.n_nodes() {
+            let (i, j) = grid.node_ij(n);
+            if i > 0 && i < nx && j > 0 && j < ny {
+                assert!((force[0][n] + b * dx * dy).abs() <= 1e-9 * (b * dx * dy).abs());
+                assert!((force[1][n] + c * dx * dy).abs() <= 1e-9 * (c * dx * dy).abs());
+            }
+        }
+        let uniform = vec![a; grid.n_cells()];
+        cell_stress_force(&grid, &uniform, &mut force);
+        for n in 0..grid.n_nodes() {
+            let (i, j) = grid.node_ij(n);
+            let edge_x = if i == 0 {
+                -1.0
+            } else if i == nx {
+                1.0
+            } else {
+                0.0
+            };
+            let edge_y = if j == 0 {
+                -1.0
+            } else if j == ny {
+                1.0
+            } else {
+                0.0
+            };
+            // The length of the node's half-edges along the side it lies on.
+            let along_y = if j == 0 || j == ny { 0.5 * dy } else { dy };
+            let along_x = if i == 0 || i == nx { 0.5 * dx } else { dx };
+            assert!((force[0][n] - edge_x * a * along_y).abs() <= 1e-6, "{n}");
+            assert!((force[1][n] - edge_y * a * along_x).abs() <= 1e-6, "{n}");
+        }
     }
 }

@@ -124,6 +124,25 @@ impl Model {
                 }
             }
         }
+        // The explicit contact stress: its wave speed `√(dΠ/dθs / ρs)` in the cells where
+        // it acts, with the elastic CFL number (implicit with the implicit stress).
+        if p.contact.is_on() && !p.solid_fixed && p.solid_stress == crate::SolidStress::Explicit {
+            let mut c2 = 0.0f64;
+            for c in 0..g.n_cells() {
+                if self.view.solid_mass[c] > 0.0 {
+                    let (_, slope) = p.contact.at(self.view.theta_g[c]);
+                    if slope > 0.0 {
+                        c2 = c2.max(slope / self.view.density_solid[c]);
+                    }
+                }
+            }
+            if c2 > 0.0 {
+                consider(
+                    f * p.cfl_elastic * h / (c2.sqrt() + umax),
+                    DtLimit::ContactCfl,
+                );
+            }
+        }
         best
     }
 
