@@ -140,9 +140,9 @@ impl<S: ShapeFunction<2>> Transfer<S, 2> {
     /// positions, volumes and stresses `τⁿ` are those of the last
     /// [`Transfer::particles_to_grid`]. `cell_bulk`, if given, adds per cell a bulk
     /// coefficient (Pa s, one value per cell) to μ2 of the particles whose centres lie in
-    /// that cell: an isotropic stress linear in `tr ε̇` such as a contact stress
-    /// `Π(θs)` advanced by backward Euler, `Δt θs dΠ/dθs`. Deterministic for any thread
-    /// count (the chunked scatter of the P2G).
+    /// that cell: an isotropic stress linear in `tr ε̇`, such as a contact stress `Π(θs)`
+    /// advanced by backward Euler (the solver passes `Δt dΠ/dθs`). Deterministic for any
+    /// thread count (the chunked scatter of the P2G).
     ///
     /// # Panics
     /// If `out` was made for another grid, or `cell_bulk` has not one value per cell.

@@ -306,7 +306,7 @@ struct SolidCells {
     /// zero when it is off).
     contact: Vec<f64>,
     /// Its slope `dΠ/dθs`, Pa.
-    contact_modulus: Vec<f64>,
+    contact_slope: Vec<f64>,
 }
 
 /// Per-step constants of the cells, evaluated once before the outer iterations.
@@ -445,7 +445,7 @@ impl Work {
                 temperature: c(),
                 velocity: [c(), c()],
                 contact: c(),
-                contact_modulus: c(),
+                contact_slope: c(),
             },
             cell: StepCells {
                 rho_gas: c(),
@@ -963,12 +963,12 @@ impl Model {
                     (0.0, 0.0)
                 };
                 self.w.solid.contact[c] = pi;
-                self.w.solid.contact_modulus[c] = slope;
+                self.w.solid.contact_slope[c] = slope;
             }
         }
         let contact = with_contact.then_some(ContactCells {
             stress: &self.w.solid.contact,
-            modulus: &self.w.solid.contact_modulus,
+            slope: &self.w.solid.contact_slope,
         });
         let solid_iterations = self
             .solid

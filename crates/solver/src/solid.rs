@@ -126,7 +126,7 @@ pub(crate) struct SolidPhase {
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct ContactCells<'a> {
     pub stress: &'a [f64],
-    pub modulus: &'a [f64],
+    pub slope: &'a [f64],
 }
 
 /// The nodal force of an isotropic cell stress `−Π_c I` (compression positive), the
@@ -378,7 +378,7 @@ impl SolidPhase {
                     });
                     self.lin.dt = dt;
                     let bulk = contact.map(|cc| {
-                        for (b, &k) in self.contact_bulk.iter_mut().zip(cc.modulus) {
+                        for (b, &k) in self.contact_bulk.iter_mut().zip(cc.slope) {
                             *b = dt * k;
                         }
                         &self.contact_bulk[..]
@@ -660,20 +660,9 @@ mod tests {
         cell_stress_force(&grid, &uniform, &mut force);
         for n in 0..grid.n_nodes() {
             let (i, j) = grid.node_ij(n);
-            let edge_x = if i == 0 {
-                -1.0
-            } else if i == nx {
-                1.0
-            } else {
-                0.0
-            };
-            let edge_y = if j == 0 {
-                -1.0
-            } else if j == ny {
-                1.0
-            } else {
-                0.0
-            };
+            // −1 on the lower side of an axis, +1 on the upper one, 0 inside.
+            let side = |k: usize, n: usize| (k == n) as i32 as f64 - (k == 0) as i32 as f64;
+            let (edge_x, edge_y) = (side(i, nx), side(j, ny));
             // The length of the node's half-edges along the side it lies on.
             let along_y = if j == 0 || j == ny { 0.5 * dy } else { dy };
             let along_x = if i == 0 || i == nx { 0.5 * dx } else { dx };
