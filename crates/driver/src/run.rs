@@ -1514,7 +1514,17 @@ fn run_loop(
         if tracing::enabled!(tracing::Level::TRACE) {
             // One line per step at `RUST_LOG=ignis=trace`: Δt, its limit and the state of
             // the cell that set it (what collapses Δt in a failing run).
-            let state = info.limit_cell.map(|c| {
+            // `IGNIS_WATCH=i,j` follows that cell instead (ignored if outside the grid).
+            let (nx, ny) = (model.grid().nx(), model.grid().ny());
+            let watch = std::env::var("IGNIS_WATCH").ok().and_then(|w| {
+                let (i, j) = w.split_once(',')?;
+                let (i, j) = (
+                    i.trim().parse::<usize>().ok()?,
+                    j.trim().parse::<usize>().ok()?,
+                );
+                (i < nx && j < ny).then_some(i + nx * j)
+            });
+            let state = watch.or(info.limit_cell).map(|c| {
                 let (gas, cells) = (model.gas(), model.cells());
                 format!(
                     "({}, {}): p {:.4e} θg {:.3e} Mg {:.3e} Tg {:.1} ug ({:.1}, {:.1}) Ms {:.3e} Ts {:.1} us ({:.2}, {:.2})",

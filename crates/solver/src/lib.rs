@@ -26,7 +26,8 @@ mod solid_momentum;
 
 pub use model::{Budgets, CellView, Checkpoint, GasState, Model, VANISHING_FRACTION};
 pub use params::{
-    Advection, ContactStress, DtLimit, ExchangeSlip, Params, Quantity, ReactionModel, SetupError,
-    SolidCellView, SolidPressureGradient, SolidStress, StageSeconds, StepError, StepInfo,
+    Advection, ContactStress, DtLimit, ExchangeSlip, Params, PressureForceSplit, Quantity,
+    ReactionModel, SetupError, SolidCellView, SolidPressureGradient, SolidStress, StageSeconds,
+    StepError, StepInfo,
 };
 pub use pressure::LinearSolver;

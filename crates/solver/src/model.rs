@@ -13,8 +13,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::exchange::{integrate_cell, ExchangeInput, ExchangeLaws, LocalState, ModelLaws};
 use crate::params::{
-    Advection, DtLimit, ExchangeSlip, Params, Quantity, ReactionModel, SetupError,
-    SolidPressureGradient, StageSeconds, StepError, StepInfo,
+    Advection, DtLimit, ExchangeSlip, Params, PressureForceSplit, Quantity, ReactionModel,
+    SetupError, SolidPressureGradient, StageSeconds, StepError, StepInfo,
 };
 use crate::pressure::PressureSystem;
 use crate::solid::{ContactCells, SolidPhase};
@@ -251,6 +251,12 @@ struct Mobilities {
     beta_gas: [Vec<f64>; 2],
     /// Solid mobility per axis, likewise.
     beta_solid: [Vec<f64>; 2],
+    /// Response to a force `δ` moved from the solid to the gas of a cell
+    /// ([`PressureForceSplit::FaceFraction`]), per axis: `u_g −= κ_g δ`, `u_s += κ_s δ`
+    /// (the 2×2 drag solve with `a = Ms/Δt`, `b = Mg/Δt`: `κ_g = a/det`, `κ_s = b/det`;
+    /// zero where a phase is absent), s/kg·m.
+    kappa_gas: [Vec<f64>; 2],
+    kappa_solid: [Vec<f64>; 2],
     /// Drag conductance `V θsθg Kgs` of the momentum update per cell (kg/s per m).
     drag: Vec<f64>,
     /// Kgs the law gave this step, times the coupling factor (for the view).
@@ -339,6 +345,10 @@ struct Trial {
     pressure: Vec<f64>,
     /// Its cell-centred gradient (x, y), Pa/m.
     grad_p: [Vec<f64>; 2],
+    /// The part of the cell's pressure force moved from the solid to the gas with
+    /// [`PressureForceSplit::FaceFraction`] (x, y), N/m: the gas's force is
+    /// `−(θg V ∇p_c + δ)`, the solid's `−(θs V ∇p_c − δ)`; zero otherwise.
+    force_shift: [Vec<f64>; 2],
     /// The Lagrangian gas velocity `û_g − β_g ∇p` (x, y), m/s, and its kinetic energy per
     /// mass, J/kg.
     gas_velocity: [Vec<f64>; 2],
@@ -436,6 +446,8 @@ impl Work {
                 solid_hat: [c(), c()],
                 beta_gas: [c(), c()],
                 beta_solid: [c(), c()],
+                kappa_gas: [c(), c()],
+                kappa_solid: [c(), c()],
                 drag: c(),
                 kgs: c(),
             },
@@ -461,6 +473,7 @@ impl Work {
             trial: Trial {
                 pressure: c(),
                 grad_p: [c(), c()],
+                force_shift: [c(), c()],
                 gas_velocity: [c(), c()],
                 gas_kinetic: c(),
                 gas_mass: c(),

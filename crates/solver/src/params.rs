@@ -102,6 +102,24 @@ pub enum SolidPressureGradient {
     Cells,
 }
 
+/// How the pressure force of a cell is shared between its gas and its solid
+/// (docs/numerics.md, "The pressure force on each phase").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PressureForceSplit {
+    /// Each phase takes its volume fraction of the cell's force: `−θk V ∇p_c`. Default.
+    #[default]
+    VolumeFraction,
+    /// The gas takes the force of the faces' pressures on the gas area of each face,
+    /// `−Σ_f A n θg,f (p_f − p_c)`, with `θg,f` the harmonic mean of the two cells' θg
+    /// (what connects the pores of two cells); the solid takes the rest of the cell's
+    /// force `−V ∇p_c`. The same as `volume_fraction` where θg is uniform (to second
+    /// order where it is smooth); beside a compacted cell, whose pressure is its
+    /// solid's, the gas of the open cell is not pushed by that pressure through the
+    /// face area its neighbour's solid fills.
+    FaceFraction,
+}
+
 /// A contact (skeleton) stress of the solid that resists pore collapse apart from the
 /// shared pressure (docs/numerics.md, "The contact stress"; not in the paper): in a cell
 /// whose gas fraction θg at the start of the step is below `gas_fraction` the solid
@@ -207,6 +225,9 @@ pub struct Params {
     /// How the pressure gradient reaches the solid's nodes. Default
     /// [`SolidPressureGradient::Cells`].
     pub solid_pressure_gradient: SolidPressureGradient,
+    /// How a cell's pressure force is shared between the phases. Default
+    /// [`PressureForceSplit::VolumeFraction`].
+    pub pressure_force: PressureForceSplit,
     /// The cell view of the particles for the exchange, reaction, heat sources and burn.
     /// Default [`SolidCellView::Nearest`].
     pub solid_cell_view: SolidCellView,
@@ -280,6 +301,7 @@ impl Default for Params {
             heat_exchange: true,
             solid_stress: SolidStress::Explicit,
             solid_pressure_gradient: SolidPressureGradient::Cells,
+            pressure_force: PressureForceSplit::VolumeFraction,
             solid_cell_view: SolidCellView::Nearest,
             contact: ContactStress::default(),
             solid_tolerance: 1e-10,

@@ -21,6 +21,7 @@ const ENUMS: &[&str] = &[
     "ExchangeSlip",
     "SolidStress",
     "SolidPressureGradient",
+    "PressureForceSplit",
     "SolidCellView",
     "RegimeTemperature",
     "PhiNormalization",
@@ -59,6 +60,9 @@ fn trace_enums(tracer: &mut Tracer) {
         .unwrap();
     tracer
         .trace_simple_type::<ignis_solver::SolidPressureGradient>()
+        .unwrap();
+    tracer
+        .trace_simple_type::<ignis_solver::PressureForceSplit>()
         .unwrap();
     tracer
         .trace_simple_type::<ignis_solver::SolidCellView>()

@@ -55,10 +55,12 @@ impl Model {
                 self.gas.velocity_y[c] = w.trial.gas_momentum[1][c] / mg;
                 self.gas.temperature[c] = w.trial.gas_temperature[c];
             } else {
-                self.gas.velocity_x[c] =
-                    w.mob.solid_hat[0][c] - w.mob.beta_solid[0][c] * w.trial.grad_p[0][c];
-                self.gas.velocity_y[c] =
-                    w.mob.solid_hat[1][c] - w.mob.beta_solid[1][c] * w.trial.grad_p[1][c];
+                self.gas.velocity_x[c] = w.mob.solid_hat[0][c]
+                    - w.mob.beta_solid[0][c] * w.trial.grad_p[0][c]
+                    + w.mob.kappa_solid[0][c] * w.trial.force_shift[0][c];
+                self.gas.velocity_y[c] = w.mob.solid_hat[1][c]
+                    - w.mob.beta_solid[1][c] * w.trial.grad_p[1][c]
+                    + w.mob.kappa_solid[1][c] * w.trial.force_shift[1][c];
                 self.gas.temperature[c] = w.trial.solid_temperature[c];
             }
             self.gas.pressure[c] = p;
@@ -66,8 +68,12 @@ impl Model {
             // `SolidPressureGradient::Cells` after the pressure too.
             let gx = if cells { w.trial.grad_p[0][c] } else { 0.0 };
             let gy = if cells { w.trial.grad_p[1][c] } else { 0.0 };
-            w.solid.velocity[0][c] = w.mob.solid_hat[0][c] - w.mob.beta_solid[0][c] * gx;
-            w.solid.velocity[1][c] = w.mob.solid_hat[1][c] - w.mob.beta_solid[1][c] * gy;
+            // The force moved to the gas (PressureForceSplit::FaceFraction; 0 otherwise)
+            // is the solid's loss whichever way the pressure reaches its nodes.
+            w.solid.velocity[0][c] = w.mob.solid_hat[0][c] - w.mob.beta_solid[0][c] * gx
+                + w.mob.kappa_solid[0][c] * w.trial.force_shift[0][c];
+            w.solid.velocity[1][c] = w.mob.solid_hat[1][c] - w.mob.beta_solid[1][c] * gy
+                + w.mob.kappa_solid[1][c] * w.trial.force_shift[1][c];
         }
         self.face_slip_x.copy_from_slice(&w.faces[0].slip);
         self.face_slip_y.copy_from_slice(&w.faces[1].slip);

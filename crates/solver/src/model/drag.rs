@@ -95,6 +95,10 @@ impl Model {
                 };
             w.mob.drag[c] = 0.0;
             w.mob.kgs[c] = 0.0;
+            for k in 0..2 {
+                w.mob.kappa_gas[k][c] = 0.0;
+                w.mob.kappa_solid[k][c] = 0.0;
+            }
             // A vanishing solid (θs below VANISHING_FRACTION: the tail of the shape
             // functions of particles in the neighbouring cells, or the last of a burnt
             // particle) counts as none. Its cell velocity comes from nodes of almost no
@@ -145,6 +149,10 @@ impl Model {
                 let b = v * theta_g / (bg + d);
                 w.mob.beta_gas[0][c] = b;
                 w.mob.beta_gas[1][c] = b;
+                if mg > floor {
+                    w.mob.kappa_gas[0][c] = 1.0 / (bg + d);
+                    w.mob.kappa_gas[1][c] = 1.0 / (bg + d);
+                }
                 continue;
             }
             // The 2×2 backward-Euler drag: a (us' − us) = d (ug' − us') − θs V ∂p,
@@ -161,6 +169,12 @@ impl Model {
             w.mob.beta_solid[1][c] = bs;
             w.mob.beta_gas[0][c] = bgm;
             w.mob.beta_gas[1][c] = bgm;
+            if mg > floor {
+                for k in 0..2 {
+                    w.mob.kappa_gas[k][c] = a / det;
+                    w.mob.kappa_solid[k][c] = bg / det;
+                }
+            }
         }
         // A moving wall that carries the gas (decision A9): the tangential gas velocity
         // of the first cell layer is the wall's, whatever the pressure gradient and the
@@ -184,20 +198,25 @@ impl Model {
             let us = w.solid.velocity[a][c];
             uhg[c] = u_wall;
             bgv[c] = 0.0;
+            w.mob.kappa_gas[a][c] = 0.0;
             let ms = w.ex.solid_mass[c];
             let theta_s = (ms / (w.cell.rho_solid[c] * v)).clamp(0.0, 1.0);
             if ms <= floor || (!fixed && theta_s < VANISHING_FRACTION) {
                 // No solid, or a vanishing one (as in the drag above): it follows the gas.
                 uhs[c] = u_wall;
                 bsv[c] = 0.0;
+                w.mob.kappa_solid[a][c] = 0.0;
             } else if fixed {
                 uhs[c] = 0.0;
                 bsv[c] = 0.0;
             } else {
-                let a = ms / dt;
+                let ad = ms / dt;
                 let d = w.mob.drag[c];
-                uhs[c] = (a * us + d * u_wall) / (a + d);
-                bsv[c] = v * theta_s / (a + d);
+                uhs[c] = (ad * us + d * u_wall) / (ad + d);
+                bsv[c] = v * theta_s / (ad + d);
+                // The wall holds the gas: a force moved to it is the wall's reaction,
+                // and the solid keeps the rest, a (us' − us) = d (U − us') − θs V ∂p + δ.
+                w.mob.kappa_solid[a][c] = 1.0 / (ad + d);
             }
         }
         // Face densities: (Mk/V) of each cell and its limited slopes.

@@ -15,6 +15,7 @@ impl Model {
         let v = g.cell_volume();
         let m = self.material;
         let drag_heating = self.params.drag_heating;
+        let face_fraction = self.params.pressure_force == PressureForceSplit::FaceFraction;
         let w = &mut self.w;
         let (sys_diag, sys_ax, sys_ay) = self.system.coefficients_mut();
         let floor = MASS_FLOOR * v;
@@ -40,6 +41,17 @@ impl Model {
             );
             let [gpx_all, gpy_all] = &mut w.trial.grad_p;
             let (gpx, gpy) = (&mut gpx_all[row.clone()], &mut gpy_all[row.clone()]);
+            let [dfx_all, dfy_all] = &mut w.trial.force_shift;
+            let (dfx, dfy) = (&mut dfx_all[row.clone()], &mut dfy_all[row.clone()]);
+            let (kgx, kgy) = (
+                &w.mob.kappa_gas[0][row.clone()],
+                &w.mob.kappa_gas[1][row.clone()],
+            );
+            let (ksx, ksy) = (
+                &w.mob.kappa_solid[0][row.clone()],
+                &w.mob.kappa_solid[1][row.clone()],
+            );
+            let th = &w.cell.theta_gas;
             let [ulx_all, uly_all] = &mut w.trial.gas_velocity;
             let (ulx, uly) = (&mut ulx_all[row.clone()], &mut uly_all[row.clone()]);
             let kel = &mut w.trial.gas_kinetic[row];
@@ -67,8 +79,45 @@ impl Model {
                 gpx[i] = gx;
                 gpy[i] = gy;
                 // Lagrangian gas velocity and its kinetic energy, for the face fluxes.
-                let ux = uhgx[i] - beta_gx[i] * gx;
-                let uy = uhgy[i] - beta_gy[i] * gy;
+                let mut ux = uhgx[i] - beta_gx[i] * gx;
+                let mut uy = uhgy[i] - beta_gy[i] * gy;
+                if face_fraction {
+                    // δ = Σ_f A n (θg,f − θg,c)(p_f − p_c), θg,f = min(θg,c, θg,nb): the
+                    // gas's force over the face area where it meets the neighbour's gas
+                    // (its own pressure elsewhere) minus its volume-fraction force
+                    // θg,c V ∇p_c. Boundary faces (θg,f = θg,c) add nothing.
+                    let c = base + i;
+                    let tc = th[c];
+                    let tf = |nb: usize| th[nb].min(tc) - tc;
+                    let mut sx = 0.0;
+                    let mut sy = 0.0;
+                    if i > 0 {
+                        sx -= tf(c - 1) * (pl - pc);
+                    }
+                    if i + 1 < nx {
+                        sx += tf(c + 1) * (pr - pc);
+                    }
+                    if j > 0 {
+                        sy -= tf(c - nx) * (pb - pc);
+                    }
+                    if j + 1 < ny {
+                        sy += tf(c + nx) * (pt - pc);
+                    }
+                    // Only where both phases are (the drag stage gives no response
+                    // otherwise): a phase alone takes the whole force.
+                    dfx[i] = if kgx[i] > 0.0 || ksx[i] > 0.0 {
+                        dy * sx
+                    } else {
+                        0.0
+                    };
+                    dfy[i] = if kgy[i] > 0.0 || ksy[i] > 0.0 {
+                        dx * sy
+                    } else {
+                        0.0
+                    };
+                    ux -= kgx[i] * dfx[i];
+                    uy -= kgy[i] * dfy[i];
+                }
                 ulx[i] = ux;
                 uly[i] = uy;
                 kel[i] = 0.5 * (ux * ux + uy * uy);
@@ -197,10 +246,6 @@ impl Model {
             let mg1 = &w.ex.gas_mass[row.clone()];
             let ms1 = &w.ex.solid_mass[row.clone()];
             let p = &w.trial.pressure[row.clone()];
-            let uhgx = &w.mob.gas_hat[0][row.clone()];
-            let uhgy = &w.mob.gas_hat[1][row.clone()];
-            let beta_gx = &w.mob.beta_gas[0][row.clone()];
-            let beta_gy = &w.mob.beta_gas[1][row.clone()];
             let uhsx = &w.mob.solid_hat[0][row.clone()];
             let uhsy = &w.mob.solid_hat[1][row.clone()];
             let beta_sx = &w.mob.beta_solid[0][row.clone()];
@@ -208,6 +253,12 @@ impl Model {
             let drag = &w.mob.drag[row.clone()];
             let gpx = &w.trial.grad_p[0][row.clone()];
             let gpy = &w.trial.grad_p[1][row.clone()];
+            let dfx = &w.trial.force_shift[0][row.clone()];
+            let dfy = &w.trial.force_shift[1][row.clone()];
+            let ksx = &w.mob.kappa_solid[0][row.clone()];
+            let ksy = &w.mob.kappa_solid[1][row.clone()];
+            let ulx = &w.trial.gas_velocity[0][row.clone()];
+            let uly = &w.trial.gas_velocity[1][row.clone()];
             let ugx1 = &w.ex.gas_velocity[0][row.clone()];
             let ugy1 = &w.ex.gas_velocity[1][row.clone()];
             let theta_g0 = &w.cell.theta_gas[row.clone()];
@@ -241,11 +292,18 @@ impl Model {
                 // θg Dp/Dt (A10): θg V (Δp + Δt ū·∇p), ū the mean of the start and
                 // Lagrangian velocities, so that the work on the enthalpy is exactly
                 // the negative of the pressure work on the kinetic energy.
-                let ugx = uhgx[i] - beta_gx[i] * gpx[i];
-                let ugy = uhgy[i] - beta_gy[i] * gpy[i];
+                let (ugx, ugy) = (ulx[i], uly[i]);
                 let ubx = 0.5 * (ugx + ugx1[i]);
                 let uby = 0.5 * (ugy + ugy1[i]);
-                let work = theta_g0[i] * v * ((p - p0) + dt * (ubx * gpx[i] + uby * gpy[i]));
+                // The gas's pressure force is θg V ∇p_c + δ (δ = 0 unless
+                // PressureForceSplit::FaceFraction).
+                let work = if face_fraction {
+                    theta_g0[i] * v * (p - p0)
+                        + dt * (ubx * (theta_g0[i] * v * gpx[i] + dfx[i])
+                            + uby * (theta_g0[i] * v * gpy[i] + dfy[i]))
+                } else {
+                    theta_g0[i] * v * ((p - p0) + dt * (ubx * gpx[i] + uby * gpy[i]))
+                };
                 // Momentum after transport, and the kinetic energy the upwind transport
                 // destroys (conservatively advected KE minus the KE of the advected
                 // momentum): returned to the enthalpy, so that total energy is conserved
@@ -265,8 +323,8 @@ impl Model {
                 // Work of the drag force at the end-of-step velocities (A16): exactly
                 // the kinetic energy the backward-Euler drag removes.
                 let dheat = if drag_heating && mg > floor && drag[i] > 0.0 {
-                    let sx = ugx - (uhsx[i] - beta_sx[i] * gpx[i]);
-                    let sy = ugy - (uhsy[i] - beta_sy[i] * gpy[i]);
+                    let sx = ugx - (uhsx[i] - beta_sx[i] * gpx[i] + ksx[i] * dfx[i]);
+                    let sy = ugy - (uhsy[i] - beta_sy[i] * gpy[i] + ksy[i] * dfy[i]);
                     dt * drag[i] * (sx * sx + sy * sy)
                 } else {
                     0.0
