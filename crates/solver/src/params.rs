@@ -110,13 +110,13 @@ pub enum PressureForceSplit {
     /// Each phase takes its volume fraction of the cell's force: `−θk V ∇p_c`. Default.
     #[default]
     VolumeFraction,
-    /// The gas takes the force of the faces' pressures on the gas area of each face,
-    /// `−Σ_f A n θg,f (p_f − p_c)`, with `θg,f` the harmonic mean of the two cells' θg
-    /// (what connects the pores of two cells); the solid takes the rest of the cell's
-    /// force `−V ∇p_c`. The same as `volume_fraction` where θg is uniform (to second
-    /// order where it is smooth); beside a compacted cell, whose pressure is its
-    /// solid's, the gas of the open cell is not pushed by that pressure through the
-    /// face area its neighbour's solid fills.
+    /// The gas takes the face pressures over the part of each face where it meets the
+    /// neighbour's gas, `θg,f = min(θg,c, θg,nb)`, and its own pressure where it meets the
+    /// neighbour's solid: `−Σ_f A n θg,f (p_f − p_c)`; the solid takes the rest of the
+    /// cell's force `−V ∇p_c`. The same as `volume_fraction` where θg is uniform; where it
+    /// varies they differ at first order in the θg difference of neighbours. Beside a
+    /// compacted cell, whose pressure is its solid's, the gas of an open cell is then not
+    /// driven by that pressure through the face area its neighbour's solid fills.
     FaceFraction,
 }
 

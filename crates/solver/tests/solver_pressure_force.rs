@@ -10,7 +10,15 @@
 //!    smaller: the pocket's gas meets the compacted cell's gas over 1e-3 of the face only.
 //!    (The force is taken at the pressures the step ends with: the first step also brings
 //!    the row onto the volume constraint of its smooth solid.)
-//! 2. `uniform_porosity_gives_the_same_step`: with the same θg in every cell the two
+//! 2. `the_centre_of_a_cross_with_drag_moves_as_the_two_phase_solve_says`: a 3 × 3 box of
+//!    cells H × 1.5 H whose centre has neighbours of other θg and pressure on both x-sides
+//!    and below, the drag scaled by 1e4 (so that it is comparable to Mg/Δt in a step of
+//!    1e-9 s): the centre's gas velocity is `−β_g ∇p_c − (a/det) δ` of the 2×2 drag solve,
+//!    with β_g, det and δ computed here from the step's masses, Kgs and end pressures, to
+//!    1e-4 on both axes.
+//! 3. `the_energy_budget_closes_with_face_fractions`: 20 steps of the cross; the enthalpy
+//!    budget, whose pressure work is booked with the force the gas takes, closes to 1e-12.
+//! 4. `uniform_porosity_gives_the_same_step`: with the same θg in every cell the two
 //!    splits are the same force: a bed with a pressure drop of 10 MPa across it, one step
 //!    of 2e-8 s, the same state to 1e-12 (after that step θg is no longer uniform to the
 //!    last digit, and `face_fraction` differs from `volume_fraction` at first order in the
@@ -116,6 +124,105 @@ fn a_pocket_beside_a_compacted_cell() {
     assert!(ratio > 2.0, "volume / face force {ratio}");
 }
 
+/// A 3 × 3 closed box of cells `H × 1.5 H` around a centre pocket (θg 0.05): the left
+/// and the top neighbours compacted (1e-3, 1 GPa), the right one 0.02 at 80 MPa,
+/// the rest 0.05 at 50 MPa.
+fn cross(m: Material, split: PressureForceSplit) -> Model {
+    let (nx, ny) = (3, 3);
+    let grid = Grid::new(nx, ny, 3.0 * H, 4.5 * H, [0.0, 0.0]).unwrap();
+    let state = |c: usize| match (c % nx, c / nx) {
+        (0, 1) => (1e-3, 1e9),
+        (2, 1) => (0.02, 80e6),
+        (1, 2) => (1e-3, 1e9),
+        _ => (0.05, 50e6),
+    };
+    let particles = Particles::seed(&grid, 2, |c| {
+        let (theta, p) = state(c);
+        Some(CellSeed {
+            density: m.solid_density(p, T0),
+            solid_fraction: 1.0 - theta,
+            temperature: T0,
+            velocity: [0.0; 2],
+        })
+    })
+    .unwrap();
+    let mut gas = GasState::uniform(&grid, &m, 1.0, 50e6, T0, [0.0; 2]);
+    for c in 0..grid.n_cells() {
+        let (theta, p) = state(c);
+        gas.pressure[c] = p;
+        gas.mass[c] = theta * m.gas_density(p, T0) * grid.cell_volume();
+    }
+    Model::new(
+        grid,
+        Boundaries::all(BoundaryCondition::Wall),
+        m,
+        params(split),
+        gas,
+        particles,
+    )
+    .expect("valid set-up")
+}
+
+#[test]
+fn the_centre_of_a_cross_with_drag_moves_as_the_two_phase_solve_says() {
+    // The drag scaled up so that D is comparable to Mg/Δt in a step of 1e-9 s.
+    let m = Material {
+        drag_scale: 1e4,
+        ..material()
+    };
+    let dt = 1e-9;
+    let (dx, dy) = (H, 1.5 * H);
+    let v = dx * dy;
+    let c = 4;
+    for split in [
+        PressureForceSplit::VolumeFraction,
+        PressureForceSplit::FaceFraction,
+    ] {
+        let mut model = cross(m, split);
+        let theta: Vec<f64> = model.cells().theta_g.clone();
+        let ms = model.cells().solid_mass[c];
+        let theta_s = ms / (model.cells().density_solid[c] * v);
+        let mg = model.gas().mass[c];
+        model.step(dt).expect("step");
+        let p = model.gas().pressure.clone();
+        let kgs = model.cells().drag_coefficient[c];
+        // The 2×2 backward-Euler drag with both phases at rest before the step.
+        let (a, b) = (ms / dt, mg / dt);
+        let d = v * theta_s * theta[c] * kgs;
+        let det = a * b + d * (a + b);
+        let beta_g = v * (d * theta_s + (a + d) * theta[c]) / det;
+        let pf = |nb: usize| 0.5 * (p[c] + p[nb]);
+        let grad = [(pf(5) - pf(3)) / dx, (pf(7) - pf(1)) / dy];
+        let shift =
+            |nb: usize, sign: f64| sign * (theta[nb].min(theta[c]) - theta[c]) * (pf(nb) - p[c]);
+        let delta = match split {
+            PressureForceSplit::VolumeFraction => [0.0, 0.0],
+            PressureForceSplit::FaceFraction => [
+                dy * (shift(5, 1.0) + shift(3, -1.0)),
+                dx * (shift(7, 1.0) + shift(1, -1.0)),
+            ],
+        };
+        assert!(d > 0.3 * b, "drag {d:e} against Mg/Δt {b:e}");
+        let u = [model.gas().velocity_x[c], model.gas().velocity_y[c]];
+        for k in 0..2 {
+            let want = -beta_g * grad[k] - a / det * delta[k];
+            assert!(
+                ((u[k] - want) / want).abs() < 1e-4,
+                "{split:?} axis {k}: gas velocity {:e}, want {want:e}",
+                u[k]
+            );
+        }
+        if split == PressureForceSplit::FaceFraction {
+            // Both axes' shifts are real: the faces' θg differ on both sides of x and below.
+            assert!(delta[0].abs() > 0.1 * (v * theta[c] * grad[0]).abs());
+            assert!(
+                delta[1].abs() > 0.1 * (v * theta[c] * grad[1]).abs(),
+                "{delta:?} {grad:?} {p:?}"
+            );
+        }
+    }
+}
+
 #[test]
 fn uniform_porosity_gives_the_same_step() {
     let m = material();
@@ -171,4 +278,22 @@ fn uniform_porosity_gives_the_same_step() {
     }
     // The bed moves: the comparison is not of two states at rest.
     assert!(ga.velocity_x.iter().any(|u| u.abs() > 1e-3));
+}
+
+#[test]
+fn the_energy_budget_closes_with_face_fractions() {
+    // The pressure work booked is the work of the force the gas takes (δ included): the
+    // enthalpy budget closes to round-off over 20 steps of the cross.
+    let mut model = cross(material(), PressureForceSplit::FaceFraction);
+    for _ in 0..20 {
+        model.step(1e-9).expect("step");
+    }
+    let b = model.budgets();
+    assert!(b.pressure_work.abs() > 0.0);
+    let imbalance = b.energy_imbalance().abs();
+    assert!(
+        imbalance < 1e-12 * b.enthalpy.abs(),
+        "imbalance {imbalance:e} of enthalpy {:e}",
+        b.enthalpy
+    );
 }
