@@ -1417,6 +1417,17 @@ fn run_loop(
         }
     }
 
+    // The cell the step trace follows instead of the Δt-limit cell (`IGNIS_WATCH=i,j`,
+    // ignored if outside the grid).
+    let (nx, ny) = (model.grid().nx(), model.grid().ny());
+    let watch = std::env::var("IGNIS_WATCH").ok().and_then(|w| {
+        let (i, j) = w.split_once(',')?;
+        let (i, j) = (
+            i.trim().parse::<usize>().ok()?,
+            j.trim().parse::<usize>().ok()?,
+        );
+        (i < nx && j < ny).then_some(i + nx * j)
+    });
     let mut finished = st.done(case, model.time(), sched.end);
     let mut last_info: Option<StepInfo> = None;
     let mut trace = RunTrace::default();
@@ -1514,16 +1525,7 @@ fn run_loop(
         if tracing::enabled!(tracing::Level::TRACE) {
             // One line per step at `RUST_LOG=ignis=trace`: Δt, its limit and the state of
             // the cell that set it (what collapses Δt in a failing run).
-            // `IGNIS_WATCH=i,j` follows that cell instead (ignored if outside the grid).
-            let (nx, ny) = (model.grid().nx(), model.grid().ny());
-            let watch = std::env::var("IGNIS_WATCH").ok().and_then(|w| {
-                let (i, j) = w.split_once(',')?;
-                let (i, j) = (
-                    i.trim().parse::<usize>().ok()?,
-                    j.trim().parse::<usize>().ok()?,
-                );
-                (i < nx && j < ny).then_some(i + nx * j)
-            });
+            // `IGNIS_WATCH=i,j` follows that cell instead.
             let state = watch.or(info.limit_cell).map(|c| {
                 let (gas, cells) = (model.gas(), model.cells());
                 format!(

@@ -53,24 +53,29 @@ fn dragless() -> Material {
     }
 }
 
-/// A closed row of `theta_g.len()` cells of side `H` with the gas fractions and
-/// pressures given, at rest, 2 × 2 particles per cell.
-fn row(m: Material, split: PressureForceSplit, theta_g: &[f64], p: &[f64]) -> Model {
-    let n = theta_g.len();
-    let grid = Grid::new(n, 1, n as f64 * H, H, [0.0, 0.0]).unwrap();
+/// A closed box on `grid` at rest, 2 × 2 particles per cell, cell `c` at the gas fraction
+/// and pressure `state(c)`.
+fn closed_box(
+    m: Material,
+    split: PressureForceSplit,
+    grid: Grid,
+    state: impl Fn(usize) -> (f64, f64),
+) -> Model {
     let particles = Particles::seed(&grid, 2, |c| {
+        let (theta, p) = state(c);
         Some(CellSeed {
-            density: m.solid_density(p[c], T0),
-            solid_fraction: 1.0 - theta_g[c],
+            density: m.solid_density(p, T0),
+            solid_fraction: 1.0 - theta,
             temperature: T0,
             velocity: [0.0; 2],
         })
     })
     .unwrap();
-    let mut gas = GasState::uniform(&grid, &m, 1.0, p[0], T0, [0.0; 2]);
-    for c in 0..n {
-        gas.pressure[c] = p[c];
-        gas.mass[c] = theta_g[c] * m.gas_density(p[c], T0) * grid.cell_volume();
+    let mut gas = GasState::uniform(&grid, &m, 1.0, state(0).1, T0, [0.0; 2]);
+    for c in 0..grid.n_cells() {
+        let (theta, p) = state(c);
+        gas.pressure[c] = p;
+        gas.mass[c] = theta * m.gas_density(p, T0) * grid.cell_volume();
     }
     Model::new(
         grid,
@@ -81,6 +86,14 @@ fn row(m: Material, split: PressureForceSplit, theta_g: &[f64], p: &[f64]) -> Mo
         particles,
     )
     .expect("valid set-up")
+}
+
+/// A closed row of `theta_g.len()` cells of side `H` with the gas fractions and
+/// pressures given.
+fn row(m: Material, split: PressureForceSplit, theta_g: &[f64], p: &[f64]) -> Model {
+    let n = theta_g.len();
+    let grid = Grid::new(n, 1, n as f64 * H, H, [0.0, 0.0]).unwrap();
+    closed_box(m, split, grid, |c| (theta_g[c], p[c]))
 }
 
 const THETA: [f64; 3] = [1e-3, 0.05, 0.05];
@@ -128,39 +141,13 @@ fn a_pocket_beside_a_compacted_cell() {
 /// and the top neighbours compacted (1e-3, 1 GPa), the right one 0.02 at 80 MPa,
 /// the rest 0.05 at 50 MPa.
 fn cross(m: Material, split: PressureForceSplit) -> Model {
-    let (nx, ny) = (3, 3);
-    let grid = Grid::new(nx, ny, 3.0 * H, 4.5 * H, [0.0, 0.0]).unwrap();
-    let state = |c: usize| match (c % nx, c / nx) {
-        (0, 1) => (1e-3, 1e9),
+    let nx = 3;
+    let grid = Grid::new(nx, 3, 3.0 * H, 4.5 * H, [0.0, 0.0]).unwrap();
+    closed_box(m, split, grid, |c| match (c % nx, c / nx) {
+        (0, 1) | (1, 2) => (1e-3, 1e9),
         (2, 1) => (0.02, 80e6),
-        (1, 2) => (1e-3, 1e9),
         _ => (0.05, 50e6),
-    };
-    let particles = Particles::seed(&grid, 2, |c| {
-        let (theta, p) = state(c);
-        Some(CellSeed {
-            density: m.solid_density(p, T0),
-            solid_fraction: 1.0 - theta,
-            temperature: T0,
-            velocity: [0.0; 2],
-        })
     })
-    .unwrap();
-    let mut gas = GasState::uniform(&grid, &m, 1.0, 50e6, T0, [0.0; 2]);
-    for c in 0..grid.n_cells() {
-        let (theta, p) = state(c);
-        gas.pressure[c] = p;
-        gas.mass[c] = theta * m.gas_density(p, T0) * grid.cell_volume();
-    }
-    Model::new(
-        grid,
-        Boundaries::all(BoundaryCondition::Wall),
-        m,
-        params(split),
-        gas,
-        particles,
-    )
-    .expect("valid set-up")
 }
 
 #[test]

@@ -55,12 +55,8 @@ impl Model {
                 self.gas.velocity_y[c] = w.trial.gas_momentum[1][c] / mg;
                 self.gas.temperature[c] = w.trial.gas_temperature[c];
             } else {
-                self.gas.velocity_x[c] = w.mob.solid_hat[0][c]
-                    - w.mob.beta_solid[0][c] * w.trial.grad_p[0][c]
-                    + w.mob.kappa_solid[0][c] * w.trial.force_shift[0][c];
-                self.gas.velocity_y[c] = w.mob.solid_hat[1][c]
-                    - w.mob.beta_solid[1][c] * w.trial.grad_p[1][c]
-                    + w.mob.kappa_solid[1][c] * w.trial.force_shift[1][c];
+                self.gas.velocity_x[c] = solid_velocity(w, 0, c, w.trial.grad_p[0][c]);
+                self.gas.velocity_y[c] = solid_velocity(w, 1, c, w.trial.grad_p[1][c]);
                 self.gas.temperature[c] = w.trial.solid_temperature[c];
             }
             self.gas.pressure[c] = p;
@@ -70,10 +66,8 @@ impl Model {
             let gy = if cells { w.trial.grad_p[1][c] } else { 0.0 };
             // The force moved to the gas (PressureForceSplit::FaceFraction; 0 otherwise)
             // is the solid's loss whichever way the pressure reaches its nodes.
-            w.solid.velocity[0][c] = w.mob.solid_hat[0][c] - w.mob.beta_solid[0][c] * gx
-                + w.mob.kappa_solid[0][c] * w.trial.force_shift[0][c];
-            w.solid.velocity[1][c] = w.mob.solid_hat[1][c] - w.mob.beta_solid[1][c] * gy
-                + w.mob.kappa_solid[1][c] * w.trial.force_shift[1][c];
+            w.solid.velocity[0][c] = solid_velocity(w, 0, c, gx);
+            w.solid.velocity[1][c] = solid_velocity(w, 1, c, gy);
         }
         self.face_slip_x.copy_from_slice(&w.faces[0].slip);
         self.face_slip_y.copy_from_slice(&w.faces[1].slip);
@@ -253,4 +247,12 @@ impl Model {
             }
         }
     }
+}
+
+/// The solid's end-of-step cell velocity along `axis` for the cell pressure gradient
+/// `grad` (stage 4's `û_s − β_s ∂p`, plus the response to the force moved to the gas).
+#[inline]
+fn solid_velocity(w: &Work, axis: usize, c: usize, grad: f64) -> f64 {
+    w.mob.solid_hat[axis][c] - w.mob.beta_solid[axis][c] * grad
+        + w.mob.kappa_solid[axis][c] * w.trial.force_shift[axis][c]
 }
