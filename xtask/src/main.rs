@@ -192,6 +192,10 @@ enum Command {
         /// Skip the criterion benchmarks (only the end-to-end timings).
         #[arg(long)]
         no_criterion: bool,
+        /// Also time the first millisecond of the hot-spot run on 42² and 84² cells with
+        /// the solid's stress explicit and with its viscosity implicit (~15 minutes).
+        #[arg(long)]
+        fine: bool,
     },
     /// A seeded random set of runs through the violent phase (past GO): one line per run
     /// (verdict, how it ended, mass and energy balance, smallest Δt), then a summary.
@@ -410,7 +414,7 @@ fn run(cli: Cli) -> Result<()> {
             }
         }
         Command::Gather { dir } => tasks::gather(&dir),
-        Command::Bench { no_criterion } => tasks::bench(!no_criterion),
+        Command::Bench { no_criterion, fine } => tasks::bench(!no_criterion, fine),
         Command::Robustness {
             runs,
             seed,

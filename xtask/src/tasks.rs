@@ -977,7 +977,7 @@ fn draw_sweep(path: &Path, param: &str, rows: &[SweepRow]) -> Result<bool> {
 
 /// `cargo xtask bench`: criterion benchmarks, then end-to-end timings, written into the
 /// generated section of docs/performance.md.
-pub fn bench(criterion: bool) -> Result<()> {
+pub fn bench(criterion: bool, fine: bool) -> Result<()> {
     let root = study::repo_root();
     // Only the estimates this run writes are reported (target/criterion keeps those of
     // benchmarks since renamed or removed); without criterion, the last ones of each.
@@ -1047,6 +1047,44 @@ pub fn bench(criterion: bool) -> Result<()> {
         out.summary.t_end_s,
         single / out.summary.steps.max(1) as f64 * 1e6
     );
+    if fine {
+        // Fine grids: the first millisecond of the same run at 42² and 84², with the
+        // solid's stress explicit (the default: Δt ∝ Δx² from the viscous limit) and with
+        // its viscosity implicit (Δt ∝ Δx from the elastic CFL).
+        for n in [42usize, 84] {
+            for stress in ["explicit", "implicit_viscous"] {
+                let sets = [
+                    "hot_spots.temperature=560.0".to_string(),
+                    format!("grid.nx={n}"),
+                    format!("grid.ny={n}"),
+                    "end_time=0.001".to_string(),
+                    format!("numerics.solver.solid_stress={stress}"),
+                ];
+                let refs: Vec<&str> = sets.iter().map(String::as_str).collect();
+                let c = load_case(&case, &refs).map_err(|e| anyhow::anyhow!("{e}"))?;
+                println!("== {n}x{n}, solid_stress: {stress}, 1 ms");
+                let t0 = Instant::now();
+                let out = execute(
+                    &c,
+                    &RunOptions {
+                        quiet: true,
+                        ..Default::default()
+                    },
+                )
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+                let wall = t0.elapsed().as_secs_f64();
+                let steps = out.summary.steps.max(1) as f64;
+                let _ = writeln!(
+                    s,
+                    "| the same run on {n} × {n} cells to 1 ms, `solid_stress: {stress}` | {wall:.2} s | {} steps, mean Δt {:.3e} s, {:.2} ms/step, {:.2} µs per cell-step |",
+                    out.summary.steps,
+                    out.summary.t_end_s / steps,
+                    wall / steps * 1e3,
+                    wall / steps / (n * n) as f64 * 1e6
+                );
+            }
+        }
+    }
     let jobs = crate::study::cores();
     let settings = StudySettings {
         search: crate::bisect::SearchParams {

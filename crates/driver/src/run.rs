@@ -1545,13 +1545,14 @@ fn run_loop(
                 )
             });
             tracing::trace!(
-                "step {} t {:e} dt {:e} next {:e} limit {:?} outer {} {}",
+                "step {} t {:e} dt {:e} next {:e} limit {:?} outer {} solid_cg {} {}",
                 model.steps(),
                 model.time(),
                 info.dt,
                 info.dt_next,
                 info.limit,
                 info.outer_iterations,
+                info.solid_iterations,
                 state.unwrap_or_default()
             );
         }

@@ -96,8 +96,11 @@ impl NodalStiffness {
         let row = self.nx + 1;
         let ny = self.ny;
         let blocks = &self.blocks;
+        // At least 4096 nodes per task, as the particle loops: a CG iteration on a small
+        // grid costs less than waking the other thread.
         out.par_chunks_mut(BLOCK)
             .enumerate()
+            .with_min_len(4096 / BLOCK)
             .for_each(|(b, chunk)| {
                 for (k, o) in chunk.iter_mut().enumerate() {
                     let n = b * BLOCK + k;
@@ -215,13 +218,24 @@ impl<S: ShapeFunction<2>> Transfer<S, 2> {
                         let di = (cc & 1) as isize - (r & 1) as isize;
                         let dj = (cc >> 1) as isize - (r >> 1) as isize;
                         let e = &mut slot[4 * block_index(di, dj)..][..4];
-                        // A g_r g_cᵀ + B (g_r·g_c) I + B g_c g_rᵀ − P (n̂g_r)(n̂g_c)ᵀ.
-                        e[0] +=
-                            a_v * gr[0] * gc[0] + b_v * (dot + gc[0] * gr[0]) - pv * nr[0] * nc[0];
-                        e[1] += a_v * gr[0] * gc[1] + b_v * gc[0] * gr[1] - pv * nr[0] * nc[1];
-                        e[2] += a_v * gr[1] * gc[0] + b_v * gc[1] * gr[0] - pv * nr[1] * nc[0];
-                        e[3] +=
-                            a_v * gr[1] * gc[1] + b_v * (dot + gc[1] * gr[1]) - pv * nr[1] * nc[1];
+                        // A g_r g_cᵀ + B (g_r·g_c) I + B g_c g_rᵀ − P (n̂g_r)(n̂g_c)ᵀ (the
+                        // last term only on the yield circle: subtracting its zeros
+                        // elsewhere would change nothing but the cost).
+                        let mut k = [
+                            a_v * gr[0] * gc[0] + b_v * (dot + gc[0] * gr[0]),
+                            a_v * gr[0] * gc[1] + b_v * gc[0] * gr[1],
+                            a_v * gr[1] * gc[0] + b_v * gc[1] * gr[0],
+                            a_v * gr[1] * gc[1] + b_v * (dot + gc[1] * gr[1]),
+                        ];
+                        if plastic {
+                            k[0] -= pv * nr[0] * nc[0];
+                            k[1] -= pv * nr[0] * nc[1];
+                            k[2] -= pv * nr[1] * nc[0];
+                            k[3] -= pv * nr[1] * nc[1];
+                        }
+                        for (ev, kv) in e.iter_mut().zip(k) {
+                            *ev += kv;
+                        }
                     }
                 }
             }
@@ -230,6 +244,7 @@ impl<S: ShapeFunction<2>> Transfer<S, 2> {
         out.blocks
             .par_chunks_mut(BLOCK)
             .enumerate()
+            .with_min_len(4096 / BLOCK)
             .for_each(|(b, blk)| scatter.gather_block(b * BLOCK, blk));
     }
 }

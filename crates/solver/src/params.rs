@@ -67,6 +67,29 @@ pub enum SolidStress {
     /// hot-spot cases it over-fills the corner cells once Δt exceeds the explicit limit
     /// several times (docs/numerics.md, "The solid's stress, implicit").
     Implicit,
+    /// The viscous stress (6) implicit, the deviatoric elastic stress (22)–(23) explicit:
+    /// the P2G force is that of the elastic stress τⁿ, the viscous stress is taken at the
+    /// new nodal velocity through the same nodal solve as [`SolidStress::Implicit`] with
+    /// G = 0 in its stiffness, and the particles' τ is updated from the final velocity as
+    /// with [`SolidStress::Explicit`]. Δt keeps the elastic CFL ([`Params::cfl_elastic`],
+    /// ∝ Δx) and the explicit contact limit, and loses the solid's viscous limit
+    /// (∝ Δx², the one that sets Δt from 42 × 42 cells of the paper's box on;
+    /// docs/numerics.md, "The solid's viscosity implicit").
+    ImplicitViscous,
+}
+
+impl SolidStress {
+    /// Whether the solid's viscous stress is taken at the new velocity (no viscous limit
+    /// on Δt).
+    pub fn viscous_implicit(self) -> bool {
+        matches!(self, SolidStress::Implicit | SolidStress::ImplicitViscous)
+    }
+
+    /// Whether the deviatoric elastic stress (and the contact stress) is taken at the new
+    /// velocity (no elastic or contact CFL on Δt).
+    pub fn elastic_implicit(self) -> bool {
+        self == SolidStress::Implicit
+    }
 }
 
 /// Which particles a cell's exchange, reaction and heat sources see, and which

@@ -27,7 +27,8 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "snake_case")]
 pub enum LinearSolver {
     /// Default: CG when the system is strongly diagonally dominant —
-    /// `max_c Σ_f a_f / d_c ≤` [`AUTO_CG_DOMINANCE`], i.e. `Δt` is short against the
+    /// `max_c Σ_f a_f / d_c ≤` [`AUTO_CG_DOMINANCE`] on the paper's 21 × 21 grid, a bound
+    /// that grows with the grid ([`auto_chooses_direct`]), i.e. `Δt` is short against the
     /// mixture's acoustic time of a cell, as at the elastic CFL step of any case with
     /// solid, where Jacobi-CG converges in a handful of iterations — or when the grid
     /// has more than [`AUTO_DIRECT_MAX_CELLS`] cells (Cholesky fill-in grows faster than
@@ -50,9 +51,27 @@ pub enum LinearSolver {
 /// Largest grid for which [`LinearSolver::Auto`] may choose the direct solver.
 pub const AUTO_DIRECT_MAX_CELLS: usize = 20_000;
 
-/// Diagonal-dominance ratio `max_c Σ_f a_f / d_c` up to which [`LinearSolver::Auto`]
-/// chooses CG (the Jacobi-preconditioned condition number is then at most ~3).
+/// Diagonal-dominance ratio `r = max_c Σ_f a_f / d_c` up to which [`LinearSolver::Auto`]
+/// chooses CG on a grid of [`AUTO_CG_REFERENCE_CELLS`] cells (the Jacobi-preconditioned
+/// condition number `κ ≤ 1 + 2r` is then at most 3).
 pub const AUTO_CG_DOMINANCE: f64 = 1.0;
+
+/// The grid (21 × 21, the paper's) at which [`AUTO_CG_DOMINANCE`] holds as it is.
+pub const AUTO_CG_REFERENCE_CELLS: usize = 441;
+
+/// Whether [`LinearSolver::Auto`] chooses the sparse Cholesky for `cells` cells at the
+/// diagonal-dominance ratio `dominance`. CG's work grows like `cells · √κ`, `κ ≤ 1 + 2r`,
+/// the refactorization's like `cells^1.5` (measured: ×73 from 21² to 84², against ×16 for
+/// one CG iteration), so CG is kept while `√(1 + 2r)` is below `√cells` times a constant,
+/// the constant set so that the 21² grid keeps the threshold [`AUTO_CG_DOMINANCE`]:
+/// `1 + 2r ≤ (1 + 2 AUTO_CG_DOMINANCE) · max(1, cells / AUTO_CG_REFERENCE_CELLS)` (r ≤ 1 up
+/// to 21², 5.5 at 42², 23.5 at 84²). Above [`AUTO_DIRECT_MAX_CELLS`] CG always; a NaN ratio takes the direct
+/// solver.
+pub fn auto_chooses_direct(cells: usize, dominance: f64) -> bool {
+    let scale = (cells as f64 / AUTO_CG_REFERENCE_CELLS as f64).max(1.0);
+    let bound = (1.0 + 2.0 * AUTO_CG_DOMINANCE) * scale;
+    cells <= AUTO_DIRECT_MAX_CELLS && (1.0 + 2.0 * dominance > bound || dominance.is_nan())
+}
 
 /// Outcome of one linear solve.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -365,10 +384,7 @@ impl PressureSystem {
         let direct = match method {
             LinearSolver::Direct => true,
             LinearSolver::ConjugateGradient | LinearSolver::FaerConjugateGradient => false,
-            LinearSolver::Auto => {
-                self.len() <= AUTO_DIRECT_MAX_CELLS
-                    && (dominance > AUTO_CG_DOMINANCE || dominance.is_nan())
-            }
+            LinearSolver::Auto => auto_chooses_direct(self.len(), dominance),
         };
         if direct {
             let nx = self.nx;
@@ -583,6 +599,26 @@ impl PressureSystem {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The direct/CG choice: the old fixed bound up to 21² cells, a bound that grows with
+    /// the cell count above (`1 + 2r ≤ 3 n/441`), CG always above 20 000 cells.
+    #[test]
+    fn auto_bound_grows_with_the_grid_and_keeps_the_small_grids() {
+        for n in [1, 100, 441] {
+            assert!(!auto_chooses_direct(n, 1.0), "{n} cells, r = 1");
+            assert!(
+                auto_chooses_direct(n, 1.0 + 1e-9),
+                "{n} cells, r just above 1"
+            );
+        }
+        // 42²: 1 + 2r ≤ 12, r ≤ 5.5; 84²: r ≤ 23.5.
+        assert!(!auto_chooses_direct(42 * 42, 5.5));
+        assert!(auto_chooses_direct(42 * 42, 5.6));
+        assert!(!auto_chooses_direct(84 * 84, 23.4));
+        assert!(auto_chooses_direct(84 * 84, 23.6));
+        assert!(!auto_chooses_direct(AUTO_DIRECT_MAX_CELLS + 1, 1e6));
+        assert!(auto_chooses_direct(441, f64::NAN));
+    }
 
     fn system(nx: usize, ny: usize) -> PressureSystem {
         let mut s = PressureSystem::new(nx, ny);

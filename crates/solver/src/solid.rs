@@ -173,22 +173,29 @@ impl SolidPhase {
             )));
         }
         let solid = SolidParams::from_material(material);
+        // With the viscosity alone implicit the stiffness has no elastic part (G = 0: the
+        // elastic stress stays the explicit force of τⁿ, and no plastic tangent either).
         let lin = StressLinearisation {
             dt: 0.0,
-            shear_modulus: solid.shear_modulus,
+            shear_modulus: if stress.elastic_implicit() {
+                solid.shear_modulus
+            } else {
+                0.0
+            },
             yield_stress: solid.yield_stress,
             bulk_viscosity: solid.bulk_viscosity,
             shear_viscosity: solid.shear_viscosity,
         };
-        // Implicit: the P2G force is that of the elastic stress τⁿ alone; the viscous
-        // stress is in the stiffness, at the new velocity.
-        let p2g_solid = match stress {
-            SolidStress::Implicit => SolidParams {
+        // Viscosity implicit: the P2G force is that of the elastic stress τⁿ alone; the
+        // viscous stress is in the stiffness, at the new velocity.
+        let p2g_solid = if stress.viscous_implicit() {
+            SolidParams {
                 bulk_viscosity: 0.0,
                 shear_viscosity: 0.0,
                 ..solid
-            },
-            SolidStress::Explicit => solid,
+            }
+        } else {
+            solid
         };
         let transfer = TransferParams {
             cell_overlap: view == SolidCellView::Overlap,
@@ -293,11 +300,12 @@ impl SolidPhase {
     }
 
     /// Nodal predictor u* with the stress force (24), and the cell velocities of u* in
-    /// `usx`, `usy`. Implicit ([`SolidStress::Implicit`]): `(M/Δt + K) u* = M uⁿ/Δt + fτ`
+    /// `usx`, `usy`. Implicit ([`SolidStress::Implicit`], or its viscous part alone with
+    /// [`SolidStress::ImplicitViscous`]): `(M/Δt + K) u* = M uⁿ/Δt + fτ`
     /// with the walls' conditions ([`solid_node_conditions`] at `time`) as Dirichlet
     /// values (crate::solid_momentum); explicit: `u* = u + Δt f/m`. With `contact` the
     /// nodal force of its stress Π ([`cell_stress_force`]) is added to f; with the
-    /// implicit stress its change over the step, `ΔΠ = −Δt θs dΠ/dθs tr ε̇` (backward
+    /// implicit elastic stress its change over the step, `ΔΠ = −Δt θs dΠ/dθs tr ε̇` (backward
     /// Euler, `dθs/dt = −θs tr ε̇`), is in the stiffness too, as the bulk coefficient
     /// `Δt dΠ/dθs` of the cell's particles: their volumes sum to θs of the cell's area,
     /// over which the explicit force integrates Π (a particle quadrature of the
@@ -353,7 +361,7 @@ impl SolidPhase {
                     }
                 }
             }
-            SolidStress::Implicit => {
+            SolidStress::Implicit | SolidStress::ImplicitViscous => {
                 let sm = &mut self.momentum;
                 for n in 0..grid.n_nodes() {
                     let m = self.nodes.mass[n];
@@ -377,7 +385,10 @@ impl SolidPhase {
                         sm.x[n][axis] = u;
                     });
                     self.lin.dt = dt;
-                    let bulk = contact.map(|cc| {
+                    // The contact stress goes with the elastic one: implicit only with
+                    // `Implicit` (with `ImplicitViscous` it is the explicit force above).
+                    let implicit_contact = contact.filter(|_| self.stress.elastic_implicit());
+                    let bulk = implicit_contact.map(|cc| {
                         for (b, &k) in self.contact_bulk.iter_mut().zip(cc.slope) {
                             *b = dt * k;
                         }

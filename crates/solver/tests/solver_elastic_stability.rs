@@ -70,7 +70,10 @@ fn run(c: f64) -> (f64, bool) {
 }
 
 fn run_with(c: f64, stress: SolidStress) -> (f64, bool) {
-    let m = elastic_solid();
+    random_box(elastic_solid(), c, stress)
+}
+
+fn random_box(m: Material, c: f64, stress: SolidStress) -> (f64, bool) {
     let grid = Grid::new(N, N, L, L, [0.0, 0.0]).unwrap();
     let params = Params {
         reaction: ReactionModel::Inert,
@@ -261,9 +264,9 @@ fn elastic_decoupled_solid() -> Material {
 
 /// Decay rate (1/s) measured over `decays` e-folding times at Δt = `factor` × the explicit
 /// viscous limit, and the exact ν k².
-fn viscous_decay(factor: f64, decays: f64) -> (f64, f64, usize) {
+fn viscous_decay(stress: SolidStress, factor: f64, decays: f64) -> (f64, f64, usize) {
     let m = viscous_solid();
-    let mut model = box_model(m, SolidStress::Implicit);
+    let mut model = box_model(m, stress);
     let rho = m.solid_density(P, T0);
     let h = MODE_L / MODE_N as f64;
     let limit = 0.2 * h * h * rho / (m.bulk_viscosity + 2.0 * m.shear_viscosity);
@@ -281,18 +284,29 @@ fn viscous_decay(factor: f64, decays: f64) -> (f64, f64, usize) {
 
 #[test]
 fn viscous_mode_decays_at_the_exact_rate_at_twenty_times_the_explicit_limit() {
-    let (fine, exact, n_fine) = viscous_decay(1.0, 2.0);
-    let (coarse, _, n_coarse) = viscous_decay(20.0, 2.0);
-    let (e_fine, e_coarse) = ((fine / exact - 1.0).abs(), (coarse / exact - 1.0).abs());
-    eprintln!(
-        "viscous mode: exact ν k² = {exact:.6e} 1/s; at 1× the explicit limit ({n_fine} steps) \
-         {fine:.6e} (error {e_fine:.3e}), at 20× ({n_coarse} steps) {coarse:.6e} (error {e_coarse:.3e})"
-    );
-    // About twice the measured errors (docs/numerics.md, the verification table).
-    assert!(e_fine < 0.05, "1× the limit: rate error {e_fine}");
-    assert!(e_coarse < 0.14, "20× the limit: rate error {e_coarse}");
-    // Backward Euler underestimates the decay; the coarse step errs more.
-    assert!(coarse < fine);
+    // The whole stress implicit, and the viscosity alone (G ≈ 0 here, so both solve the
+    // same viscous problem).
+    for stress in [SolidStress::Implicit, SolidStress::ImplicitViscous] {
+        let (fine, exact, n_fine) = viscous_decay(stress, 1.0, 2.0);
+        let (coarse, _, n_coarse) = viscous_decay(stress, 20.0, 2.0);
+        let (e_fine, e_coarse) = ((fine / exact - 1.0).abs(), (coarse / exact - 1.0).abs());
+        eprintln!(
+            "{stress:?}, viscous mode: exact ν k² = {exact:.6e} 1/s; at 1× the explicit limit \
+             ({n_fine} steps) {fine:.6e} (error {e_fine:.3e}), at 20× ({n_coarse} steps) \
+             {coarse:.6e} (error {e_coarse:.3e})"
+        );
+        // About twice the measured errors (docs/numerics.md, the verification table).
+        assert!(
+            e_fine < 0.05,
+            "{stress:?}, 1× the limit: rate error {e_fine}"
+        );
+        assert!(
+            e_coarse < 0.14,
+            "{stress:?}, 20× the limit: rate error {e_coarse}"
+        );
+        // Backward Euler underestimates the decay; the coarse step errs more.
+        assert!(coarse < fine, "{stress:?}");
+    }
 }
 
 /// The mode's amplitude sampled at every step of Δt = `cfl` h/c_G over `periods` periods.
@@ -361,5 +375,90 @@ fn explicit_stress_blows_up_where_the_implicit_is_stable() {
     assert!(
         !worst.is_finite() || worst > 10.0 * a[0],
         "explicit at 5× its CFL stayed bounded (|a| ≤ {worst}): the comparison shows nothing"
+    );
+}
+
+// ---------------------------------------------------------------------------------------
+// The viscosity alone implicit (`SolidStress::ImplicitViscous`): the elastic stress stays
+// explicit, so its CFL still holds, and the viscous limit is gone.
+
+/// The period of a sampled mode from its zero crossings (linearly interpolated).
+fn period_of(a: &[f64], dt: f64) -> f64 {
+    let mut crossings = Vec::new();
+    for k in 1..a.len() {
+        if a[k - 1] > 0.0 && a[k] <= 0.0 || a[k - 1] < 0.0 && a[k] >= 0.0 {
+            let s = a[k - 1] / (a[k - 1] - a[k]);
+            crossings.push((k - 1) as f64 * dt + s * dt);
+        }
+    }
+    assert!(crossings.len() >= 3, "{} zero crossings", crossings.len());
+    2.0 * (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64
+}
+
+/// The elastic mode with the viscosity implicit: at the explicit elastic CFL it keeps its
+/// amplitude and period like the explicit stress (no backward-Euler damping: the elastic
+/// stress is not in the stiffness); at 5× that CFL it blows up like the explicit stress.
+#[test]
+fn with_the_viscosity_implicit_the_elastic_stress_stays_explicit() {
+    let (a, dt, omega) = elastic_history(SolidStress::ImplicitViscous, 0.4, 3.0);
+    let (b, _, _) = elastic_history(SolidStress::Explicit, 0.4, 3.0);
+    let exact = 2.0 * PI / omega;
+    let (pa, pb) = (period_of(&a, dt), period_of(&b, dt));
+    let peak = |v: &[f64]| {
+        v.iter()
+            .skip(v.len() / 2)
+            .fold(0.0f64, |m, x| m.max(x.abs()))
+    };
+    let (ka, kb) = (peak(&a) / a[0], peak(&b) / b[0]);
+    eprintln!(
+        "elastic mode at the explicit CFL over 3 periods: period/exact − 1 = {:.3e} (viscosity \
+         implicit), {:.3e} (explicit); largest |a|/a0 in the last 1.5 periods {ka:.5} and {kb:.5}",
+        pa / exact - 1.0,
+        pb / exact - 1.0
+    );
+    // The implicit elastic stress lengthens the period by 11 % at 5× this step and damps
+    // it; the explicit elastic stress of both keeps both (measured: within 1 % of the
+    // explicit stress's own period and amplitude).
+    assert!((pa / pb - 1.0).abs() < 0.01, "period {pa} vs explicit {pb}");
+    assert!(
+        (ka - kb).abs() < 0.01 && ka > 0.97,
+        "amplitude {ka} vs explicit {kb}"
+    );
+    let (c, _, _) = elastic_history(SolidStress::ImplicitViscous, 2.0, 3.0);
+    let worst = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(
+        !worst.is_finite() || worst > 10.0 * c[0],
+        "the viscosity-implicit stress stayed bounded at 5× the elastic CFL (|a| ≤ {worst}): \
+         its elastic part would not be explicit"
+    );
+}
+
+/// A very viscous solid (μ2 = μ = 20 000 Pa s: the explicit viscous limit is ~46× below
+/// the elastic CFL) with random velocities, at Δt = 0.4 h/c_G: stable with the viscosity
+/// implicit, unstable with it explicit.
+#[test]
+fn with_the_viscosity_implicit_a_very_viscous_solid_is_stable_at_the_elastic_cfl() {
+    let m = Material {
+        bulk_viscosity: 2.0e4,
+        shear_viscosity: 2.0e4,
+        ..elastic_solid()
+    };
+    let rho = m.solid_density(P, T0);
+    let h = L / N as f64;
+    let viscous_limit = 0.2 * h * h * rho / (m.bulk_viscosity + 2.0 * m.shear_viscosity);
+    let dt = 0.4 * h / m.solid_deviatoric_wave_speed(rho);
+    assert!(dt > 20.0 * viscous_limit, "{dt} vs {viscous_limit}");
+    let (worst, accepted) = random_box(m, 0.4, SolidStress::ImplicitViscous);
+    eprintln!(
+        "μ = 2e4 Pa s, Δt = 0.4 h/c_G = {:.1} × the viscous limit: viscosity implicit max KE/KE0 = {worst:.4}",
+        dt / viscous_limit
+    );
+    assert!(accepted, "a step was rejected");
+    assert!(worst <= 1.0 + 1e-9, "kinetic energy grew to {worst} KE0");
+    let (worst, accepted) = random_box(m, 0.4, SolidStress::Explicit);
+    eprintln!("explicit: max KE/KE0 = {worst:.3e}, all steps accepted: {accepted}");
+    assert!(
+        !accepted || worst > 100.0,
+        "the explicit viscosity was stable at this step (KE/KE0 ≤ {worst}): the comparison shows nothing"
     );
 }

@@ -3,14 +3,17 @@
 //! iterations failed after 17 steps) because the explicit solid viscous stress (6)
 //! (μ2 = μ = 500 Pa s) needs Δt ≤ ~h²ρs/(μ2 + 2μ), seven times below the elastic bound
 //! there. The Δt control now includes that limit; following `dt_next` must be stable.
+//! With the viscosity implicit (`SolidStress::ImplicitViscous`) the same cell must be
+//! stable at the elastic CFL, the viscous limit gone from the Δt rule.
 
 use ignis_grid::{Boundaries, BoundaryCondition, Grid};
 use ignis_laws::PBX9501;
 use ignis_pic::{CellSeed, Particles};
-use ignis_solver::{DtLimit, GasState, Model, Params};
+use ignis_solver::{DtLimit, GasState, Model, Params, SolidStress};
 
-#[test]
-fn fine_grid_hot_spot_follows_the_viscous_limit_and_stays_stable() {
+/// 60 steps of the heated cell following `dt_next`; the limits that set each step and
+/// the last step's length.
+fn heated_fine_cell(stress: SolidStress) -> (Vec<DtLimit>, f64) {
     let m = PBX9501;
     let n = 21;
     let l = 0.0254 / 336.0 * n as f64;
@@ -31,7 +34,11 @@ fn fine_grid_hot_spot_follows_the_viscous_limit_and_stays_stable() {
         pressure: p,
         temperature: t,
     });
-    let mut model = Model::new(grid, b, m, Params::default(), gas, particles).unwrap();
+    let params = Params {
+        solid_stress: stress,
+        ..Params::default()
+    };
+    let mut model = Model::new(grid, b, m, params, gas, particles).unwrap();
     let hot = grid.cell(n / 2, n / 2);
     let mut q = vec![0.0; grid.n_cells()];
     q[hot] = 5e12;
@@ -39,9 +46,11 @@ fn fine_grid_hot_spot_follows_the_viscous_limit_and_stays_stable() {
     let mut dt = 0.4 * grid.dx() / 2960.0;
     let mut prev = p;
     let mut limits = Vec::new();
+    let mut last = 0.0;
     for _ in 0..60 {
         let info = model.step(dt).unwrap();
         limits.push(info.limit);
+        last = info.dt;
         dt = info.dt_next;
         // The hot cell's pressure rises smoothly: no step-to-step sign flips of size.
         let ph = model.pressure()[hot];
@@ -51,5 +60,30 @@ fn fine_grid_hot_spot_follows_the_viscous_limit_and_stays_stable() {
         );
         prev = ph;
     }
+    (limits, last)
+}
+
+#[test]
+fn fine_grid_hot_spot_follows_the_viscous_limit_and_stays_stable() {
+    let (limits, _) = heated_fine_cell(SolidStress::Explicit);
     assert!(limits.contains(&DtLimit::Viscous), "{limits:?}");
+}
+
+#[test]
+fn with_the_viscosity_implicit_the_fine_grid_hot_spot_steps_at_the_elastic_cfl() {
+    let (explicit, dt_explicit) = heated_fine_cell(SolidStress::Explicit);
+    let (limits, dt_implicit) = heated_fine_cell(SolidStress::ImplicitViscous);
+    eprintln!(
+        "last step: explicit {dt_explicit:.3e} s ({:?} last), viscosity implicit \
+         {dt_implicit:.3e} s ({:?} last)",
+        explicit.last(),
+        limits.last()
+    );
+    assert!(!limits.contains(&DtLimit::Viscous), "{limits:?}");
+    assert!(limits.contains(&DtLimit::ElasticCfl), "{limits:?}");
+    // The viscous bound here is ~7× below the elastic one.
+    assert!(
+        dt_implicit > 4.0 * dt_explicit,
+        "{dt_implicit} vs {dt_explicit}"
+    );
 }

@@ -57,8 +57,8 @@ impl Model {
 
     /// The limits of Δt that the present state sets, before any step is taken: the
     /// advective CFL (fastest gas, solid or moving wall), the explicit gas viscosity and,
-    /// with [`crate::SolidStress::Explicit`], the elastic CFL and the solid's explicit
-    /// viscosity — each times [`Params::time_step_factor`]. `None` if nothing bounds Δt
+    /// where [`crate::SolidStress`] leaves them explicit, the elastic CFL and the solid's
+    /// viscous limit — each times [`Params::time_step_factor`]. `None` if nothing bounds Δt
     /// (a state at rest without explicit terms). The one Δt rule: [`StepInfo::dt_next`]
     /// is the smaller of this, the accuracy limits of the step just taken and the growth
     /// limit; the driver starts from a tenth of it.
@@ -97,36 +97,38 @@ impl Model {
                 DtLimit::Viscous,
             );
         }
-        // The explicit solid stress: the elastic CFL and the solid's viscosity (a fixed
-        // bed does not move: neither applies).
-        if p.solid_stress == crate::SolidStress::Explicit && !p.solid_fixed {
+        // The explicit solid stress: the elastic CFL and the solid's viscosity, each
+        // where it is explicit (a fixed bed does not move: neither applies).
+        let stress = p.solid_stress;
+        if !stress.elastic_implicit() && !p.solid_fixed {
             if let Some(cl) = self
                 .solid
                 .max_wave_speed(&self.material, &self.view.density_solid)
             {
                 consider(f * p.cfl_elastic * h / (cl + umax), DtLimit::ElasticCfl);
-                // The same diffusion number on ν_s = (μ2 + 2μ)/ρs (a hot spot on a fine
-                // grid hits this before the elastic CFL: at Δx = 76 µm, 1.4e-9 s against
-                // 1.0e-8 s).
-                let mu_s = self.material.bulk_viscosity + 2.0 * self.material.shear_viscosity;
-                let rho_s = self
-                    .view
-                    .density_solid
-                    .iter()
-                    .zip(&self.view.solid_mass)
-                    .filter(|(_, &ms)| ms > 0.0)
-                    .fold(f64::INFINITY, |a, (&r, _)| a.min(r));
-                if mu_s > 0.0 && rho_s.is_finite() {
-                    consider(
-                        f * p.viscous_number * h * h * rho_s / mu_s,
-                        DtLimit::Viscous,
-                    );
-                }
+            }
+        }
+        if !stress.viscous_implicit() && !p.solid_fixed && !self.solid.is_empty() {
+            // The same diffusion number on ν_s = (μ2 + 2μ)/ρs (a hot spot on a fine grid
+            // hits this before the elastic CFL: at Δx = 76 µm, 1.4e-9 s against 1.0e-8 s).
+            let mu_s = self.material.bulk_viscosity + 2.0 * self.material.shear_viscosity;
+            let rho_s = self
+                .view
+                .density_solid
+                .iter()
+                .zip(&self.view.solid_mass)
+                .filter(|(_, &ms)| ms > 0.0)
+                .fold(f64::INFINITY, |a, (&r, _)| a.min(r));
+            if mu_s > 0.0 && rho_s.is_finite() {
+                consider(
+                    f * p.viscous_number * h * h * rho_s / mu_s,
+                    DtLimit::Viscous,
+                );
             }
         }
         // The explicit contact stress: its wave speed `√(dΠ/dθs / ρs)` in the cells where
         // it acts, with the elastic CFL number (implicit with the implicit stress).
-        if p.contact.is_on() && !p.solid_fixed && p.solid_stress == crate::SolidStress::Explicit {
+        if p.contact.is_on() && !p.solid_fixed && !stress.elastic_implicit() {
             let mut c2 = 0.0f64;
             for c in 0..g.n_cells() {
                 if self.view.solid_mass[c] > 0.0 {
