@@ -198,7 +198,7 @@ impl<S: ShapeFunction<2>> Transfer<S, 2> {
                 let t2 = t[0] * t[0] + t[2] * t[2] + 2.0 * t[1] * t[1];
                 // Plastic tangent: the unit deviatoric direction, scaled so that the
                 // rank-one term is P V (n̂ g_r)(n̂ g_c)ᵀ with P = 2GΔt.
-                let plastic = t2 > 0.0 && t2 >= y2 && lin.yield_stress.is_finite();
+                let plastic = gdt > 0.0 && t2 > 0.0 && t2 >= y2 && lin.yield_stress.is_finite();
                 let (nh, pv) = if plastic {
                     let s = 1.0 / t2.sqrt();
                     ([t[0] * s, t[1] * s, t[2] * s], 2.0 * gdt * v)

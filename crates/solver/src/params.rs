@@ -148,8 +148,8 @@ pub enum PressureForceSplit {
 /// whose gas fraction θg at the start of the step is below `gas_fraction` the solid
 /// carries the isotropic stress `Π = stress · (gas_fraction / θg − 1)`, θg floored at
 /// `gas_fraction / 1000` (Π ≤ 999 `stress`); the gas does not see Π. With
-/// [`SolidStress::Explicit`] it is an explicit nodal force and bounds Δt
-/// ([`DtLimit::ContactCfl`]); with [`SolidStress::Implicit`] its change over the step is
+/// [`SolidStress::Explicit`] or [`SolidStress::ImplicitViscous`] it is an explicit nodal
+/// force and bounds Δt ([`DtLimit::ContactCfl`]); with [`SolidStress::Implicit`] its change over the step is
 /// in the solid's stiffness too (backward Euler) and it sets no Δt limit. Off when
 /// `gas_fraction` is 0 (default).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -262,11 +262,11 @@ pub struct Params {
     /// Largest number of CG iterations of the implicit solid momentum; a solve that does
     /// not converge within them rejects the step. Default 2000.
     pub solid_max_iterations: usize,
-    /// Elastic CFL number of [`SolidStress::Explicit`]:
+    /// Elastic CFL number of [`SolidStress::Explicit`] and [`SolidStress::ImplicitViscous`]:
     /// `Δt ≤ cfl_elastic · min(Δx, Δy) / (c_G + |u|max)` with `c_G = √(G/ρs)` the speed of
     /// the waves of the particles' explicit deviatoric stress (the solid's bulk stiffness
-    /// is implicit, through the pressure equation). Default 0.4; unused when the stress
-    /// is implicit.
+    /// is implicit, through the pressure equation). Default 0.4; unused with
+    /// [`SolidStress::Implicit`].
     pub cfl_elastic: f64,
     /// Advective CFL number: `Δt ≤ cfl_advective · min(Δx, Δy) / max |u|`. Default 0.5.
     pub cfl_advective: f64,

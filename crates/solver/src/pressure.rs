@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "snake_case")]
 pub enum LinearSolver {
     /// Default: CG when the system is strongly diagonally dominant —
-    /// `max_c Σ_f a_f / d_c ≤` [`AUTO_CG_DOMINANCE`] on the paper's 21 × 21 grid, a bound
+    /// `max_c Σ_f a_f / d_c ≤` [`AUTO_CG_DOMINANCE`] on grids up to 441 cells, a bound
     /// that grows with the grid ([`auto_chooses_direct`]), i.e. `Δt` is short against the
     /// mixture's acoustic time of a cell, as at the elastic CFL step of any case with
     /// solid, where Jacobi-CG converges in a handful of iterations — or when the grid
@@ -61,8 +61,9 @@ pub const AUTO_CG_REFERENCE_CELLS: usize = 441;
 
 /// Whether [`LinearSolver::Auto`] chooses the sparse Cholesky for `cells` cells at the
 /// diagonal-dominance ratio `dominance`. CG's work grows like `cells · √κ`, `κ ≤ 1 + 2r`,
-/// the refactorization's like `cells^1.5` (measured: ×73 from 21² to 84², against ×16 for
-/// one CG iteration), so CG is kept while `√(1 + 2r)` is below `√cells` times a constant,
+/// the refactorization's like `cells^1.5` (`cargo xtask bench`, docs/performance.md: the
+/// refactorization and solve ×73 from 21² to 84², 60 µs → 4.38 ms, a whole CG solve at the
+/// elastic-CFL step ×14, 16.6 → 238 µs), so CG is kept while `√(1 + 2r)` is below `√cells` times a constant,
 /// the constant set so that the 21² grid keeps the threshold [`AUTO_CG_DOMINANCE`]:
 /// `1 + 2r ≤ (1 + 2 AUTO_CG_DOMINANCE) · max(1, cells / AUTO_CG_REFERENCE_CELLS)` (r ≤ 1 up
 /// to 21², 5.5 at 42², 23.5 at 84²). Above [`AUTO_DIRECT_MAX_CELLS`] CG always; a NaN ratio takes the direct

@@ -417,9 +417,10 @@ fn with_the_viscosity_implicit_the_elastic_stress_stays_explicit() {
         pb / exact - 1.0
     );
     // The implicit elastic stress lengthens the period by 11 % at 5× this step and damps
-    // it; the explicit elastic stress of both keeps both (measured: within 1 % of the
-    // explicit stress's own period and amplitude).
-    assert!((pa / pb - 1.0).abs() < 0.01, "period {pa} vs explicit {pb}");
+    // it; the explicit elastic stress of both keeps both (measured: the same period to
+    // 4e-5 and amplitude to 4e-5 as the explicit stress).
+    // (A backward-Euler elastic stress would lengthen this period by ~0.4 %.)
+    assert!((pa / pb - 1.0).abs() < 1e-3, "period {pa} vs explicit {pb}");
     assert!(
         (ka - kb).abs() < 0.01 && ka > 0.97,
         "amplitude {ka} vs explicit {kb}"

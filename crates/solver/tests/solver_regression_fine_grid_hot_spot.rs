@@ -80,10 +80,11 @@ fn with_the_viscosity_implicit_the_fine_grid_hot_spot_steps_at_the_elastic_cfl()
         limits.last()
     );
     assert!(!limits.contains(&DtLimit::Viscous), "{limits:?}");
-    assert!(limits.contains(&DtLimit::ElasticCfl), "{limits:?}");
-    // The viscous bound here is ~7× below the elastic one.
+    assert_eq!(limits.last(), Some(&DtLimit::ElasticCfl), "{limits:?}");
+    // The viscous bound here is ~15× below the elastic one (the first step, 7× above it,
+    // does not decide this).
     assert!(
-        dt_implicit > 4.0 * dt_explicit,
+        dt_implicit > 10.0 * dt_explicit,
         "{dt_implicit} vs {dt_explicit}"
     );
 }
