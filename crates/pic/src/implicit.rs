@@ -35,6 +35,9 @@ use crate::Particles;
 pub const STENCIL_BLOCKS: usize = 9;
 /// Values per node: 9 blocks of `[xx, xy, yx, yy]` (row component, column component).
 pub const STENCIL_VALUES: usize = 4 * STENCIL_BLOCKS;
+/// Moments per cell of the linear-hat assembly: `V wx_a wx_c` (3), `V wy_b wy_d` (3),
+/// `V wx_a wy_b` (4), summed over the cell's particles.
+pub const MOMENTS: usize = 10;
 
 /// Block index of the neighbour at node offset `(di, dj)`, each in `−1..=1`.
 #[inline(always)]
@@ -107,6 +110,20 @@ impl NodalStiffness {
                     let (i, j) = (n % row, n / row);
                     let kb = &blocks[n];
                     let mut acc = [0.0; 2];
+                    if i > 0 && i + 1 < row && j > 0 && j < ny {
+                        // Interior node: all nine neighbours exist (the same products in
+                        // the same order as below, without the bounds tests).
+                        for (rj, m0) in [n - row - 1, n - 1, n + row - 1].into_iter().enumerate() {
+                            let xs: &[[f64; 2]; 3] = x[m0..m0 + 3].try_into().unwrap();
+                            for (di, v) in xs.iter().enumerate() {
+                                let e = 12 * rj + 4 * di;
+                                acc[0] += kb[e] * v[0] + kb[e + 1] * v[1];
+                                acc[1] += kb[e + 2] * v[0] + kb[e + 3] * v[1];
+                            }
+                        }
+                        *o = acc;
+                        continue;
+                    }
                     for dj in -1isize..=1 {
                         let jj = j as isize + dj;
                         if jj < 0 || jj > ny as isize {
@@ -156,6 +173,24 @@ impl<S: ShapeFunction<2>> Transfer<S, 2> {
         cell_bulk: Option<&[f64]>,
         out: &mut NodalStiffness,
     ) {
+        if S::LINEAR_HAT {
+            self.assemble_linear_hat(particles, lin, cell_bulk, out);
+        } else {
+            self.assemble_per_particle(particles, lin, cell_bulk, out, Terms::All);
+        }
+    }
+
+    /// The assembly particle by particle: each particle's 16 blocks scattered to its
+    /// nodes (any shape function with `K = 2`). With [`Terms::Plastic`] only the
+    /// plastic term of the particles on the yield circle.
+    fn assemble_per_particle(
+        &mut self,
+        particles: &Particles,
+        lin: &StressLinearisation,
+        cell_bulk: Option<&[f64]>,
+        out: &mut NodalStiffness,
+        terms: Terms,
+    ) {
         let g = self.geometry();
         let nn = (g.nx + 1) * (g.ny + 1);
         assert_eq!(out.blocks.len(), nn, "NodalStiffness of another grid");
@@ -183,7 +218,7 @@ impl<S: ShapeFunction<2>> Transfer<S, 2> {
         let gdt = lin.shear_modulus * lin.dt;
         let b_iso = lin.shear_viscosity + gdt;
         let a_iso = lin.bulk_viscosity - lin.shear_viscosity - gdt;
-        let y2 = (lin.yield_stress * (1.0 - 1e-9)).powi(2);
+        let is_plastic = plastic_test(lin);
         let (vol, txx, txy, tyy) = (pc.volume, pc.tau_xx, pc.tau_xy, pc.tau_yy);
         scatter.run(n_chunks, |c, lo, win| {
             for p in chunk_range(c, n) {
@@ -193,12 +228,16 @@ impl<S: ShapeFunction<2>> Transfer<S, 2> {
                     Some(bulk) => a_iso + bulk[g.cell_of(x[p], y[p])],
                     None => a_iso,
                 };
-                let (a_v, b_v) = (v * a_p, v * b_iso);
                 let t = [txx[p], txy[p], tyy[p]];
                 let t2 = t[0] * t[0] + t[2] * t[2] + 2.0 * t[1] * t[1];
                 // Plastic tangent: the unit deviatoric direction, scaled so that the
                 // rank-one term is P V (n̂ g_r)(n̂ g_c)ᵀ with P = 2GΔt.
-                let plastic = gdt > 0.0 && t2 > 0.0 && t2 >= y2 && lin.yield_stress.is_finite();
+                let plastic = is_plastic(t2);
+                let (a_v, b_v) = match terms {
+                    Terms::All => (v * a_p, v * b_iso),
+                    Terms::Plastic if plastic => (0.0, 0.0),
+                    Terms::Plastic => continue,
+                };
                 let (nh, pv) = if plastic {
                     let s = 1.0 / t2.sqrt();
                     ([t[0] * s, t[1] * s, t[2] * s], 2.0 * gdt * v)
@@ -247,6 +286,159 @@ impl<S: ShapeFunction<2>> Transfer<S, 2> {
             .with_min_len(4096 / BLOCK)
             .for_each(|(b, blk)| scatter.gather_block(b * BLOCK, blk));
     }
+
+    /// The assembly for linear hats ([`ShapeFunction::LINEAR_HAT`]). In a cell every
+    /// gradient component is a constant times a weight, `∂x S_ab = gx_a wy_b`,
+    /// `∂y S_ab = wx_a gy_b` with `gx = (−1, 1)/dx`, `gy = (−1, 1)/dy`, and the
+    /// coefficients `A`, `B` of the module text are the same for every particle of the
+    /// cell, so the cell's 16 blocks need only the sums over its particles of `V wx_a wx_c`,
+    /// `V wy_b wy_d` and `V wx_a wy_b`: ten moments (`wx_0 wx_1` counted once). The
+    /// moments are scattered (the P2G's deterministic chunks) to the slot of each cell's
+    /// lower-left node; each node then adds the blocks of the up to four cells around
+    /// it. The plastic term, which depends on each particle's stress direction, is
+    /// assembled particle by particle for the particles on the yield circle only.
+    fn assemble_linear_hat(
+        &mut self,
+        particles: &Particles,
+        lin: &StressLinearisation,
+        cell_bulk: Option<&[f64]>,
+        out: &mut NodalStiffness,
+    ) {
+        let g = self.geometry();
+        let nn = (g.nx + 1) * (g.ny + 1);
+        assert_eq!(out.blocks.len(), nn, "NodalStiffness of another grid");
+        if let Some(b) = cell_bulk {
+            assert_eq!(b.len(), g.nx * g.ny, "cell_bulk of another grid");
+        }
+        let n = particles.len();
+        let pc = particles.columns();
+        let is_plastic = plastic_test(lin);
+        let (txx, txy, tyy) = (pc.tau_xx, pc.tau_xy, pc.tau_yy);
+        let any_plastic = lin.shear_modulus * lin.dt > 0.0
+            && (0..n).into_par_iter().with_min_len(CHUNK).any(|p| {
+                let t = [txx[p], txy[p], tyy[p]];
+                is_plastic(t[0] * t[0] + t[2] * t[2] + 2.0 * t[1] * t[1])
+            });
+        if any_plastic {
+            self.assemble_per_particle(particles, lin, cell_bulk, out, Terms::Plastic);
+        } else {
+            out.blocks.fill([0.0; STENCIL_VALUES]);
+        }
+        let n_chunks = n.div_ceil(CHUNK);
+        let shape = *self.shape();
+        let (x, y, vol) = (pc.x, pc.y, pc.volume);
+        let (scatter, sums) = self.moment_scatter();
+        scatter.prepare(n_chunks, nn, |c| {
+            let mut lo = usize::MAX;
+            let mut hi = 0;
+            for p in chunk_range(c, n) {
+                let b = stencil_base(&shape, &g, x[p], y[p]);
+                lo = lo.min(b);
+                hi = hi.max(b);
+            }
+            (lo, hi + 1, 0)
+        });
+        scatter.run(n_chunks, |c, lo, win| {
+            for p in chunk_range(c, n) {
+                let st = stencil(&shape, &g, x[p], y[p]);
+                let v = vol[p];
+                let (wx, wy) = (st.wx, st.wy);
+                let m = &mut win[st.base[0] + g.row * st.base[1] - lo];
+                let (vx0, vx1) = (v * wx[0], v * wx[1]);
+                let add = [
+                    vx0 * wx[0],
+                    vx0 * wx[1],
+                    vx1 * wx[1],
+                    v * wy[0] * wy[0],
+                    v * wy[0] * wy[1],
+                    v * wy[1] * wy[1],
+                    vx0 * wy[0],
+                    vx0 * wy[1],
+                    vx1 * wy[0],
+                    vx1 * wy[1],
+                ];
+                for (mk, ak) in m.iter_mut().zip(add) {
+                    *mk += ak;
+                }
+            }
+        });
+        sums.resize(nn, [0.0; MOMENTS]);
+        sums.par_chunks_mut(BLOCK)
+            .enumerate()
+            .with_min_len(4096 / BLOCK)
+            .for_each(|(b, blk)| scatter.gather_block(b * BLOCK, blk));
+        let sums = &*sums;
+        let gdt = lin.shear_modulus * lin.dt;
+        let b_iso = lin.shear_viscosity + gdt;
+        let a_iso = lin.bulk_viscosity - lin.shear_viscosity - gdt;
+        let gx = [-g.inv_dx, g.inv_dx];
+        let gy = [-g.inv_dy, g.inv_dy];
+        let (nx, ny, row) = (g.nx, g.ny, g.row);
+        out.blocks
+            .par_chunks_mut(BLOCK)
+            .enumerate()
+            .with_min_len(4096 / BLOCK)
+            .for_each(|(b, blk)| {
+                for (k, kb) in blk.iter_mut().enumerate() {
+                    let node = b * BLOCK + k;
+                    let (i, j) = (node % row, node / row);
+                    for rb in 0..2 {
+                        // Cell (ci, cj) = (i − ra, j − rb): node (i, j) is its node r.
+                        if j < rb || j - rb >= ny {
+                            continue;
+                        }
+                        let cj = j - rb;
+                        for ra in 0..2 {
+                            if i < ra || i - ra >= nx {
+                                continue;
+                            }
+                            let ci = i - ra;
+                            let mo = &sums[ci + row * cj];
+                            let a = match cell_bulk {
+                                Some(bulk) => a_iso + bulk[ci + nx * cj],
+                                None => a_iso,
+                            };
+                            let xx = |p: usize, q: usize| mo[p + q];
+                            let yy = |p: usize, q: usize| mo[3 + p + q];
+                            let xy = |p: usize, q: usize| mo[6 + 2 * p + q];
+                            for cb in 0..2 {
+                                for ca in 0..2 {
+                                    let gxx = gx[ra] * gx[ca] * yy(rb, cb);
+                                    let gyy = gy[rb] * gy[cb] * xx(ra, ca);
+                                    let gxy = gx[ra] * gy[cb] * xy(ca, rb);
+                                    let gyx = gy[rb] * gx[ca] * xy(ra, cb);
+                                    let e = &mut kb[4 * block_index(
+                                        ca as isize - ra as isize,
+                                        cb as isize - rb as isize,
+                                    )..][..4];
+                                    e[0] += (a + 2.0 * b_iso) * gxx + b_iso * gyy;
+                                    e[1] += a * gxy + b_iso * gyx;
+                                    e[2] += a * gyx + b_iso * gxy;
+                                    e[3] += (a + 2.0 * b_iso) * gyy + b_iso * gxx;
+                                }
+                            }
+                        }
+                    }
+                }
+            });
+    }
+}
+
+/// Which terms [`Transfer::assemble_stiffness`]'s per-particle path adds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Terms {
+    /// The whole linearised stress.
+    All,
+    /// Only the plastic term of the particles on the yield circle.
+    Plastic,
+}
+
+/// Whether a particle with `τ:τ = t2` takes the plastic tangent: on the yield circle
+/// (within 1e-9 of Y), with an elastic part in the step.
+fn plastic_test(lin: &StressLinearisation) -> impl Fn(f64) -> bool + Sync + '_ {
+    let gdt = lin.shear_modulus * lin.dt;
+    let y2 = (lin.yield_stress * (1.0 - 1e-9)).powi(2);
+    move |t2| gdt > 0.0 && t2 > 0.0 && t2 >= y2 && lin.yield_stress.is_finite()
 }
 
 #[cfg(test)]
@@ -350,6 +542,47 @@ mod tests {
             }
         }
         f
+    }
+
+    /// The linear-hat assembly (ten moments per cell) gives the blocks of the particle by
+    /// particle one, with plastic particles, a per-cell bulk coefficient, and without an
+    /// elastic part; both then give the same force `K v`.
+    #[test]
+    fn moment_assembly_equals_the_particle_by_particle_one() {
+        let (grid, mut t, p, lin) = setup();
+        let bulk: Vec<f64> = (0..grid.n_cells()).map(|c| 100.0 * c as f64).collect();
+        let viscous = StressLinearisation {
+            shear_modulus: 0.0,
+            ..lin
+        };
+        for (lin, cell_bulk) in [(lin, None), (lin, Some(bulk.as_slice())), (viscous, None)] {
+            let mut k_lin = NodalStiffness::new(grid.nx(), grid.ny());
+            t.assemble_linear_hat(&p, &lin, cell_bulk, &mut k_lin);
+            let mut k_par = NodalStiffness::new(grid.nx(), grid.ny());
+            t.assemble_per_particle(&p, &lin, cell_bulk, &mut k_par, Terms::All);
+            let scale = k_par
+                .blocks
+                .iter()
+                .flat_map(|b| b.iter())
+                .fold(0.0f64, |a, &v| a.max(v.abs()));
+            assert!(scale > 0.0);
+            let mut worst = 0.0f64;
+            for (a, b) in k_lin.blocks.iter().zip(&k_par.blocks) {
+                for (x, y) in a.iter().zip(b) {
+                    worst = worst.max((x - y).abs() / scale);
+                }
+            }
+            assert!(
+                worst <= 1e-14,
+                "largest difference {worst:e} of the largest entry"
+            );
+        }
+        // The plastic particles matter: without their term the blocks differ.
+        let mut k_all = NodalStiffness::new(grid.nx(), grid.ny());
+        t.assemble_linear_hat(&p, &lin, None, &mut k_all);
+        let mut k_plastic = NodalStiffness::new(grid.nx(), grid.ny());
+        t.assemble_per_particle(&p, &lin, None, &mut k_plastic, Terms::Plastic);
+        assert!(k_plastic.blocks.iter().any(|b| b.iter().any(|&v| v != 0.0)));
     }
 
     /// A per-cell bulk coefficient acts as that much more μ2 on the particles of the cell.

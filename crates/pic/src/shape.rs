@@ -58,6 +58,12 @@ pub trait ShapeFunction<const K: usize>: Copy + Send + Sync + std::fmt::Debug {
     /// derivatives to 0, and the nodes must lie in `0..=n_cells`.
     fn weights_1d(&self, s: f64, n_cells: usize) -> (usize, [f64; K], [f64; K]);
 
+    /// Whether the 1-D function is the linear hat: `K = 2`, `N = (1 − ξ, ξ)` on the cell
+    /// of the point and `dN/ds = (−1, 1)` whatever ξ. The implicit stiffness then sums
+    /// ten moments of the weights per cell instead of every particle's products of
+    /// gradients ([`crate::Transfer::assemble_stiffness`]).
+    const LINEAR_HAT: bool = false;
+
     /// The 2-D stencil of point `p` (m) on `grid`.
     #[inline]
     fn stencil(&self, grid: &Grid, p: [f64; 2]) -> Stencil<K> {
@@ -73,6 +79,8 @@ pub trait ShapeFunction<const K: usize>: Copy + Send + Sync + std::fmt::Debug {
 pub struct Bilinear;
 
 impl ShapeFunction<2> for Bilinear {
+    const LINEAR_HAT: bool = true;
+
     #[inline(always)]
     fn weights_1d(&self, s: f64, n_cells: usize) -> (usize, [f64; 2], [f64; 2]) {
         // Truncation is the floor for s ≥ 0; the clamp puts the upper boundary in the

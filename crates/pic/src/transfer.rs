@@ -182,6 +182,10 @@ pub struct Transfer<S: ShapeFunction<K> = Bilinear, const K: usize = 2> {
     cells: Scatter<5>,
     /// The scatter of the implicit stiffness (crate::implicit).
     stiff: Scatter<{ crate::implicit::STENCIL_VALUES }>,
+    /// The scatter of the per-cell moments of the linear-hat stiffness, and their sums
+    /// (one slot per node: the cell whose lower-left node it is).
+    moments: Scatter<{ crate::implicit::MOMENTS }>,
+    moment_sums: Vec<[f64; crate::implicit::MOMENTS]>,
     /// Interleaved nodal values gathered by grid_to_particles.
     gather: Vec<[f64; 8]>,
     /// Set by particles_to_grid when the particles are out of order.
@@ -242,6 +246,8 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
             nodes: Scatter::default(),
             cells: Scatter::default(),
             stiff: Scatter::default(),
+            moments: Scatter::default(),
+            moment_sums: Vec::new(),
             gather: vec![[0.0; 8]; grid.n_nodes()],
             sort_pending: false,
             keep: Vec::new(),
@@ -759,6 +765,16 @@ impl<S: ShapeFunction<K>, const K: usize> Transfer<S, K> {
         &mut self,
     ) -> &mut Scatter<{ crate::implicit::STENCIL_VALUES }> {
         &mut self.stiff
+    }
+
+    /// The scatter of the stiffness moments and the buffer of their sums.
+    pub(crate) fn moment_scatter(
+        &mut self,
+    ) -> (
+        &mut Scatter<{ crate::implicit::MOMENTS }>,
+        &mut Vec<[f64; crate::implicit::MOMENTS]>,
+    ) {
+        (&mut self.moments, &mut self.moment_sums)
     }
 
     /// The keep-flag buffer, for the burn module.

@@ -63,13 +63,9 @@ impl SolidMomentum {
     /// `out = (M/Δt + K) v` on the free components, 0 on the fixed ones.
     fn apply(&self, k: &NodalStiffness, mass_dt: &[f64], v: &[[f64; 2]], out: &mut [[f64; 2]]) {
         k.apply(v, out);
-        for (n, o) in out.iter_mut().enumerate() {
+        for (((o, f), m), v) in out.iter_mut().zip(&self.free).zip(mass_dt).zip(v) {
             for c in 0..2 {
-                o[c] = if self.free[n][c] {
-                    o[c] + mass_dt[n] * v[n][c]
-                } else {
-                    0.0
-                };
+                o[c] = if f[c] { o[c] + m * v[c] } else { 0.0 };
             }
         }
     }
@@ -145,10 +141,10 @@ impl SolidMomentum {
                 break;
             }
             let alpha = rz / pq;
-            for n in 0..nn {
+            for (((x, r), p), q) in self.x.iter_mut().zip(&mut self.r).zip(&self.p).zip(&q) {
                 for c in 0..2 {
-                    self.x[n][c] += alpha * self.p[n][c];
-                    self.r[n][c] -= alpha * q[n][c];
+                    x[c] += alpha * p[c];
+                    r[c] -= alpha * q[c];
                 }
             }
             rnorm = dot(&self.r, &self.r).sqrt();
@@ -159,9 +155,9 @@ impl SolidMomentum {
             let rz_new = dot(&self.r, &self.z);
             let beta = rz_new / rz;
             rz = rz_new;
-            for n in 0..nn {
+            for (p, z) in self.p.iter_mut().zip(&self.z) {
                 for c in 0..2 {
-                    self.p[n][c] = self.z[n][c] + beta * self.p[n][c];
+                    p[c] = z[c] + beta * p[c];
                 }
             }
         }
