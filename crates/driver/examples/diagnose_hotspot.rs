@@ -9,8 +9,12 @@
 //! `YIELD=<Pa>` (von Mises cap), `DRAG=<factor>` (drag_scale), `NU=<factor>` (nusselt_scale),
 //! `SOURCE=solid` (all of the A8 energy into the solid), `NX=<cells>` (grid),
 //! `SMOOTH_EXCHANGE=1` (`Params::smooth_solid_exchange`),
+//! `TSF=<factor>` (`Params::time_step_factor`), `GRADIENT=faces`
+//! (`Params::solid_pressure_gradient`),
 //! `WATCH=<i>,<j>` with `WATCH_FROM=<s>`: one line per step from that time on for cell (i, j)
-//! (its state and the step's Δt limit), to see what collapses Δt in a failing run.
+//! (its state and the step's Δt limit, to see what collapses Δt in a failing run; `dMs`, the
+//! cell's smooth solid mass after the step minus the mass its volume constraint assumed,
+//! `Model::constraint_solid_mass`).
 
 use ignis_grid::{Boundaries, BoundaryCondition, Grid};
 use ignis_laws::{RegimeTemperature, PBX9501};
@@ -46,6 +50,15 @@ fn main() {
     let mut params = Params::default();
     if std::env::var("SOLID_FIXED").is_ok() {
         params.solid_fixed = true;
+    }
+    if std::env::var("GRADIENT")
+        .map(|v| v == "faces")
+        .unwrap_or(false)
+    {
+        params.solid_pressure_gradient = ignis_solver::SolidPressureGradient::Faces;
+    }
+    if let Some(f) = env_f("TSF") {
+        params.time_step_factor = f;
     }
     if std::env::var("SMOOTH_EXCHANGE").is_ok() {
         params.smooth_solid_exchange = true;
@@ -128,11 +141,12 @@ fn main() {
                     let c = model.cells();
                     let gs = model.gas();
                     println!(
-                        "W t {t:.9e} dt {:.3e} next {:.3e} {:?} {:?} | p {:.6e} thg {:.6e} Mg {:.4e} Ms {:.6e} Tg {:.1} Ts {:.1} ug ({:.2}, {:.2}) us ({:.3}, {:.3}) R {:.3e} dp {:.3e} outer {} | Eimb {:.4e} H {:.6e} KE {:.4e} W {:.4e}",
+                        "W t {t:.9e} dt {:.3e} next {:.3e} {:?} {:?} | dMs {:.4e} | p {:.6e} thg {:.6e} Mg {:.4e} Ms {:.6e} Tg {:.1} Ts {:.1} ug ({:.2}, {:.2}) us ({:.3}, {:.3}) R {:.3e} dp {:.3e} outer {} | Eimb {:.4e} H {:.6e} KE {:.4e} W {:.4e}",
                         info.dt,
                         info.dt_next,
                         info.limit,
                         info.limit_cell.map(|q| (q % grid.nx(), q / grid.nx())),
+                        c.solid_mass[k] - model.constraint_solid_mass()[k],
                         gs.pressure[k],
                         c.theta_g[k],
                         gs.mass[k],

@@ -1529,7 +1529,7 @@ fn run_loop(
             let state = watch.or(info.limit_cell).map(|c| {
                 let (gas, cells) = (model.gas(), model.cells());
                 format!(
-                    "({}, {}): p {:.4e} θg {:.3e} Mg {:.3e} Tg {:.1} ug ({:.1}, {:.1}) Ms {:.3e} Ts {:.1} us ({:.2}, {:.2})",
+                    "({}, {}): p {:.4e} θg {:.3e} Mg {:.3e} Tg {:.1} ug ({:.1}, {:.1}) Ms {:.3e} dMs {:.3e} Ts {:.1} us ({:.2}, {:.2})",
                     c % model.grid().nx(),
                     c / model.grid().nx(),
                     gas.pressure[c],
@@ -1539,6 +1539,7 @@ fn run_loop(
                     gas.velocity_x[c],
                     gas.velocity_y[c],
                     cells.solid_mass[c],
+                    cells.solid_mass[c] - model.constraint_solid_mass()[c],
                     cells.temperature_solid[c],
                     cells.velocity_solid_x[c],
                     cells.velocity_solid_y[c],

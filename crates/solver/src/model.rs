@@ -799,6 +799,15 @@ impl Model {
     pub fn gas_temperature(&self) -> &[f64] {
         &self.gas.temperature
     }
+    /// The solid mass per cell, kg/m, that the last step's volume constraint assumed at the
+    /// end of the step: the exchange's solid mass minus the predicted face fluxes of the
+    /// pressure equation. The particles' smooth mass after the step,
+    /// [`CellView::solid_mass`], differs from it by the solid the particles did not move
+    /// as the pressure equation predicted (docs/numerics.md, "How the pressure moves the
+    /// solid"); the next step starts with that difference in its volume residual.
+    pub fn constraint_solid_mass(&self) -> &[f64] {
+        &self.w.trial.solid_mass
+    }
     /// Derived cell fields (θg, densities, solid temperature and velocity, rate).
     pub fn cells(&self) -> &CellView {
         &self.view
