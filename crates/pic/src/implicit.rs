@@ -544,9 +544,25 @@ mod tests {
         f
     }
 
+    /// The largest difference between the blocks of two stiffnesses, relative to the
+    /// largest entry of the second (which must not be zero).
+    fn block_difference(a: &NodalStiffness, b: &NodalStiffness) -> f64 {
+        let scale = b
+            .blocks
+            .iter()
+            .flat_map(|k| k.iter())
+            .fold(0.0f64, |m, &v| m.max(v.abs()));
+        assert!(scale > 0.0);
+        a.blocks
+            .iter()
+            .zip(&b.blocks)
+            .flat_map(|(x, y)| x.iter().zip(y))
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs() / scale))
+    }
+
     /// The linear-hat assembly (ten moments per cell) gives the blocks of the particle by
-    /// particle one, with plastic particles, a per-cell bulk coefficient, and without an
-    /// elastic part; both then give the same force `K v`.
+    /// particle one: with plastic particles, with a per-cell bulk coefficient, and without
+    /// an elastic part.
     #[test]
     fn moment_assembly_equals_the_particle_by_particle_one() {
         let (grid, mut t, p, lin) = setup();
@@ -560,29 +576,85 @@ mod tests {
             t.assemble_linear_hat(&p, &lin, cell_bulk, &mut k_lin);
             let mut k_par = NodalStiffness::new(grid.nx(), grid.ny());
             t.assemble_per_particle(&p, &lin, cell_bulk, &mut k_par, Terms::All);
-            let scale = k_par
-                .blocks
-                .iter()
-                .flat_map(|b| b.iter())
-                .fold(0.0f64, |a, &v| a.max(v.abs()));
-            assert!(scale > 0.0);
-            let mut worst = 0.0f64;
-            for (a, b) in k_lin.blocks.iter().zip(&k_par.blocks) {
-                for (x, y) in a.iter().zip(b) {
-                    worst = worst.max((x - y).abs() / scale);
-                }
-            }
+            let worst = block_difference(&k_lin, &k_par);
             assert!(
                 worst <= 1e-14,
                 "largest difference {worst:e} of the largest entry"
             );
         }
-        // The plastic particles matter: without their term the blocks differ.
-        let mut k_all = NodalStiffness::new(grid.nx(), grid.ny());
-        t.assemble_linear_hat(&p, &lin, None, &mut k_all);
+        // The plastic particles' term is not negligible: the assembly without it (the
+        // viscous and elastic terms from the moments alone) differs.
+        let mut k_par = NodalStiffness::new(grid.nx(), grid.ny());
+        t.assemble_per_particle(&p, &lin, None, &mut k_par, Terms::All);
         let mut k_plastic = NodalStiffness::new(grid.nx(), grid.ny());
         t.assemble_per_particle(&p, &lin, None, &mut k_plastic, Terms::Plastic);
-        assert!(k_plastic.blocks.iter().any(|b| b.iter().any(|&v| v != 0.0)));
+        let mut k_without = k_par.clone();
+        for (w, q) in k_without.blocks.iter_mut().zip(&k_plastic.blocks) {
+            for (a, b) in w.iter_mut().zip(q) {
+                *a -= b;
+            }
+        }
+        assert!(block_difference(&k_without, &k_par) > 1e-3);
+    }
+
+    /// The same on a grid of unequal spacings (dx ≠ dy), with more than one chunk of
+    /// particles, none in the bottom row of cells (so every chunk's window starts above
+    /// node 0 and the bottom cells are empty), particles on the domain's edges and
+    /// corners and one just outside by round-off, and an elastic part with no particle
+    /// on the yield circle.
+    #[test]
+    fn moment_assembly_on_an_uneven_grid_with_edges_and_several_chunks() {
+        let grid = Grid::new(5, 4, 0.05, 0.012, [0.1, -0.2]).unwrap();
+        let b = Boundaries::all(BoundaryCondition::Wall);
+        let mut t =
+            Transfer::new(&grid, &b, SolidParams::default(), TransferParams::default()).unwrap();
+        let [x0, y0] = grid.origin();
+        let [lx, ly] = grid.extent();
+        let (x1, y1) = (x0 + lx, y0 + ly);
+        let mut s: u64 = 987;
+        let mut next = || {
+            s = s
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut p = Particles::with_capacity(CHUNK + 1000);
+        let y_low = y0 + grid.dy();
+        let mut pos = vec![[x0, y1], [x1, y1], [x1, y_low], [x1, 0.5 * (y_low + y1)]];
+        pos.push([x1 * (1.0 + f64::EPSILON), y1]);
+        while pos.len() < CHUNK + 1000 {
+            pos.push([x0 + lx * next(), y_low + (y1 - y_low) * next()]);
+        }
+        for (k, &xy) in pos.iter().enumerate() {
+            p.push(xy, [0.0, 0.0], 1.0, 1e-7 * (0.5 + next()), 300.0);
+            let txx = 1e6 * (next() - 0.5);
+            p.tau_xx_mut()[k] = txx;
+            p.tau_xy_mut()[k] = 1e6 * (next() - 0.5);
+            p.tau_yy_mut()[k] = -txx;
+        }
+        let lin = StressLinearisation {
+            dt: 1e-6,
+            shear_modulus: 3.5e9,
+            yield_stress: 40e6,
+            bulk_viscosity: 500.0,
+            shear_viscosity: 300.0,
+        };
+        let bulk: Vec<f64> = (0..grid.n_cells()).map(|c| 10.0 * c as f64).collect();
+        for cell_bulk in [None, Some(bulk.as_slice())] {
+            let mut k_lin = NodalStiffness::new(grid.nx(), grid.ny());
+            t.assemble_linear_hat(&p, &lin, cell_bulk, &mut k_lin);
+            let mut k_par = NodalStiffness::new(grid.nx(), grid.ny());
+            t.assemble_per_particle(&p, &lin, cell_bulk, &mut k_par, Terms::All);
+            let worst = block_difference(&k_lin, &k_par);
+            assert!(
+                worst <= 1e-13,
+                "largest difference {worst:e} of the largest entry"
+            );
+            // The bottom row of nodes touches only the empty bottom cells.
+            assert!(k_lin.blocks[..grid.nx() + 1]
+                .iter()
+                .all(|b| b.iter().all(|&v| v == 0.0)));
+        }
     }
 
     /// A per-cell bulk coefficient acts as that much more μ2 on the particles of the cell.

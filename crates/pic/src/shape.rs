@@ -59,7 +59,9 @@ pub trait ShapeFunction<const K: usize>: Copy + Send + Sync + std::fmt::Debug {
     fn weights_1d(&self, s: f64, n_cells: usize) -> (usize, [f64; K], [f64; K]);
 
     /// Whether the 1-D function is the linear hat: `K = 2`, `N = (1 − ξ, ξ)` on the cell
-    /// of the point and `dN/ds = (−1, 1)` whatever ξ. The implicit stiffness then sums
+    /// of the point and `dN/ds = (−1, 1)` whatever ξ, the support's first node being that
+    /// of the cell `floor(s)` clamped to `0..n_cells` (the cell a per-cell coefficient of
+    /// the stiffness is read from). The implicit stiffness then sums
     /// ten moments of the weights per cell instead of every particle's products of
     /// gradients ([`crate::Transfer::assemble_stiffness`]).
     const LINEAR_HAT: bool = false;
