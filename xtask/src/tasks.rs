@@ -1024,18 +1024,21 @@ pub fn bench(criterion: bool, fine: bool) -> Result<()> {
     // End-to-end: one hot-spot run to 10 ms (NO GO just below the paper's Tc, so the
     // whole 10 ms are simulated), then one full critical-temperature study.
     let case = root.join("cases").join("hotspot-2pct.ron");
-    let one =
-        load_case(&case, &["hot_spots.temperature=560.0"]).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let t0 = Instant::now();
-    let out = execute(
-        &one,
-        &RunOptions {
-            quiet: true,
-            ..Default::default()
-        },
-    )
-    .map_err(|e| anyhow::anyhow!("{e}"))?;
-    let single = t0.elapsed().as_secs_f64();
+    // One run of the case with `sets`, no output files: its outcome and wall time (s).
+    let timed_run = |sets: &[&str]| -> Result<_> {
+        let c = load_case(&case, sets).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let t0 = Instant::now();
+        let out = execute(
+            &c,
+            &RunOptions {
+                quiet: true,
+                ..Default::default()
+            },
+        )
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+        Ok((out, t0.elapsed().as_secs_f64()))
+    };
+    let (out, single) = timed_run(&["hot_spots.temperature=560.0"])?;
     let _ = writeln!(s, "### End-to-end\n");
     let _ = writeln!(s, "| what | wall time | notes |");
     let _ = writeln!(s, "|---|---|---|");
@@ -1061,18 +1064,8 @@ pub fn bench(criterion: bool, fine: bool) -> Result<()> {
                     format!("numerics.solver.solid_stress={stress}"),
                 ];
                 let refs: Vec<&str> = sets.iter().map(String::as_str).collect();
-                let c = load_case(&case, &refs).map_err(|e| anyhow::anyhow!("{e}"))?;
                 println!("== {n}x{n}, solid_stress: {stress}, 1 ms");
-                let t0 = Instant::now();
-                let out = execute(
-                    &c,
-                    &RunOptions {
-                        quiet: true,
-                        ..Default::default()
-                    },
-                )
-                .map_err(|e| anyhow::anyhow!("{e}"))?;
-                let wall = t0.elapsed().as_secs_f64();
+                let (out, wall) = timed_run(&refs)?;
                 let steps = out.summary.steps.max(1) as f64;
                 let _ = writeln!(
                     s,

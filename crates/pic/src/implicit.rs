@@ -447,6 +447,17 @@ mod tests {
     use crate::{stress, SolidParams, TransferParams};
     use ignis_grid::{Boundaries, BoundaryCondition, Grid};
 
+    /// A deterministic pseudo-random sequence in [0, 1) (a 64-bit LCG).
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut s = seed;
+        move || {
+            s = s
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     /// Particles at pseudo-random positions with pseudo-random stresses, some on the
     /// yield circle.
     fn setup() -> (Grid, Transfer, Particles, StressLinearisation) {
@@ -455,13 +466,7 @@ mod tests {
         let t =
             Transfer::new(&grid, &b, SolidParams::default(), TransferParams::default()).unwrap();
         let mut p = Particles::with_capacity(40);
-        let mut s: u64 = 12345;
-        let mut next = || {
-            s = s
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(12345);
         let lin = StressLinearisation {
             dt: 1e-6,
             shear_modulus: 3.5e9,
@@ -560,6 +565,23 @@ mod tests {
             .fold(0.0f64, |m, (x, y)| m.max((x - y).abs() / scale))
     }
 
+    /// The linear-hat and the particle-by-particle assembly of the same state, compared:
+    /// the largest difference relative to the largest entry.
+    fn assemblies_differ_by(
+        grid: &Grid,
+        t: &mut Transfer,
+        p: &Particles,
+        lin: &StressLinearisation,
+        cell_bulk: Option<&[f64]>,
+    ) -> (NodalStiffness, f64) {
+        let mut k_lin = NodalStiffness::new(grid.nx(), grid.ny());
+        t.assemble_linear_hat(p, lin, cell_bulk, &mut k_lin);
+        let mut k_par = NodalStiffness::new(grid.nx(), grid.ny());
+        t.assemble_per_particle(p, lin, cell_bulk, &mut k_par, Terms::All);
+        let worst = block_difference(&k_lin, &k_par);
+        (k_lin, worst)
+    }
+
     /// The linear-hat assembly (ten moments per cell) gives the blocks of the particle by
     /// particle one: with plastic particles, with a per-cell bulk coefficient, and without
     /// an elastic part.
@@ -572,11 +594,7 @@ mod tests {
             ..lin
         };
         for (lin, cell_bulk) in [(lin, None), (lin, Some(bulk.as_slice())), (viscous, None)] {
-            let mut k_lin = NodalStiffness::new(grid.nx(), grid.ny());
-            t.assemble_linear_hat(&p, &lin, cell_bulk, &mut k_lin);
-            let mut k_par = NodalStiffness::new(grid.nx(), grid.ny());
-            t.assemble_per_particle(&p, &lin, cell_bulk, &mut k_par, Terms::All);
-            let worst = block_difference(&k_lin, &k_par);
+            let (_, worst) = assemblies_differ_by(&grid, &mut t, &p, &lin, cell_bulk);
             assert!(
                 worst <= 1e-14,
                 "largest difference {worst:e} of the largest entry"
@@ -611,13 +629,7 @@ mod tests {
         let [x0, y0] = grid.origin();
         let [lx, ly] = grid.extent();
         let (x1, y1) = (x0 + lx, y0 + ly);
-        let mut s: u64 = 987;
-        let mut next = || {
-            s = s
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(987);
         let mut p = Particles::with_capacity(CHUNK + 1000);
         let y_low = y0 + grid.dy();
         let mut pos = vec![[x0, y1], [x1, y1], [x1, y_low], [x1, 0.5 * (y_low + y1)]];
@@ -641,11 +653,7 @@ mod tests {
         };
         let bulk: Vec<f64> = (0..grid.n_cells()).map(|c| 10.0 * c as f64).collect();
         for cell_bulk in [None, Some(bulk.as_slice())] {
-            let mut k_lin = NodalStiffness::new(grid.nx(), grid.ny());
-            t.assemble_linear_hat(&p, &lin, cell_bulk, &mut k_lin);
-            let mut k_par = NodalStiffness::new(grid.nx(), grid.ny());
-            t.assemble_per_particle(&p, &lin, cell_bulk, &mut k_par, Terms::All);
-            let worst = block_difference(&k_lin, &k_par);
+            let (k_lin, worst) = assemblies_differ_by(&grid, &mut t, &p, &lin, cell_bulk);
             assert!(
                 worst <= 1e-13,
                 "largest difference {worst:e} of the largest entry"

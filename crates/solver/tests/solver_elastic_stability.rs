@@ -338,17 +338,7 @@ fn elastic_mode_is_stable_at_five_times_the_explicit_cfl() {
         a.iter().all(|v| v.is_finite() && v.abs() <= 1.0001 * a[0]),
         "amplitude left [−a0, a0]: {a:?}"
     );
-    // Zero crossings, linearly interpolated, give the period.
-    let mut crossings = Vec::new();
-    for k in 1..a.len() {
-        if a[k - 1] > 0.0 && a[k] <= 0.0 || a[k - 1] < 0.0 && a[k] >= 0.0 {
-            let s = a[k - 1] / (a[k - 1] - a[k]);
-            crossings.push((k - 1) as f64 * dt + s * dt);
-        }
-    }
-    assert!(crossings.len() >= 3, "{} zero crossings", crossings.len());
-    let half: f64 = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
-    let period = 2.0 * half;
+    let period = period_of(&a, dt);
     let exact = 2.0 * PI / omega;
     let dispersion = period / exact - 1.0;
     // Damping: the amplitude after one (exact) period.
@@ -382,7 +372,8 @@ fn explicit_stress_blows_up_where_the_implicit_is_stable() {
 // The viscosity alone implicit (`SolidStress::ImplicitViscous`): the elastic stress stays
 // explicit, so its CFL still holds, and the viscous limit is gone.
 
-/// The period of a sampled mode from its zero crossings (linearly interpolated).
+/// The period of a sampled mode from its zero crossings (linearly interpolated); used by
+/// the tests of both implicit modes.
 fn period_of(a: &[f64], dt: f64) -> f64 {
     let mut crossings = Vec::new();
     for k in 1..a.len() {
