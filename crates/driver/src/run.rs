@@ -1528,10 +1528,15 @@ fn run_loop(
             // `IGNIS_WATCH=i,j` follows that cell instead.
             let state = watch.or(info.limit_cell).map(|c| {
                 let (gas, cells) = (model.gas(), model.cells());
+                let g = model.grid();
+                let (i, j) = (c % g.nx(), c / g.nx());
+                // The face-normal slips the next step's exchange sees (A17): left, right,
+                // bottom, top.
+                let (sx, sy) = model.face_slip();
                 format!(
-                    "({}, {}): p {:.4e} θg {:.3e} Mg {:.3e} Tg {:.1} ug ({:.1}, {:.1}) Ms {:.3e} dMs {:.3e} Ts {:.1} us ({:.2}, {:.2})",
-                    c % model.grid().nx(),
-                    c / model.grid().nx(),
+                    "({}, {}): p {:.4e} θg {:.3e} Mg {:.3e} Tg {:.1} ug ({:.1}, {:.1}) Ms {:.3e} dMs {:.3e} Ts {:.1} us ({:.2}, {:.2}) slip ({:.3}, {:.3}, {:.3}, {:.3})",
+                    i,
+                    j,
                     gas.pressure[c],
                     cells.theta_g[c],
                     gas.mass[c],
@@ -1543,6 +1548,10 @@ fn run_loop(
                     cells.temperature_solid[c],
                     cells.velocity_solid_x[c],
                     cells.velocity_solid_y[c],
+                    sx[g.xface(i, j)],
+                    sx[g.xface(i + 1, j)],
+                    sy[g.yface(i, j)],
+                    sy[g.yface(i, j + 1)],
                 )
             });
             tracing::trace!(
