@@ -192,6 +192,14 @@ pub struct Checkpoint {
     /// The same on the y-faces, m/s.
     #[serde(default)]
     pub face_slip_y: Vec<f64>,
+    /// The last step's face gas velocity minus the mean of its two cells' velocities on
+    /// the interior x-faces (grid face indexing), m/s: the memory of
+    /// [`Params::face_velocity_memory`]. Empty in older checkpoints (then zero).
+    #[serde(default)]
+    pub face_memory_x: Vec<f64>,
+    /// The same on the y-faces, m/s.
+    #[serde(default)]
+    pub face_memory_y: Vec<f64>,
 }
 
 /// Mass below which a phase counts as absent in a cell: this fraction of the cell
@@ -219,6 +227,8 @@ struct AxisFluxes {
     solid_mass: Vec<f64>,
     /// Face-normal relative velocity `ug − us` of the last evaluation (zero on walls), m/s.
     slip: Vec<f64>,
+    /// Face-normal gas velocity of the last evaluation (interior faces), m/s.
+    gas_velocity: Vec<f64>,
 }
 
 impl AxisFluxes {
@@ -231,6 +241,7 @@ impl AxisFluxes {
             gas_kinetic: f(),
             solid_mass: f(),
             slip: f(),
+            gas_velocity: f(),
         }
     }
 }
@@ -257,6 +268,8 @@ struct Mobilities {
     /// zero where a phase is absent), s/kg·m.
     kappa_gas: [Vec<f64>; 2],
     kappa_solid: [Vec<f64>; 2],
+    /// Weight of the old gas velocity in `û_g` per axis (the face velocity's memory).
+    gas_memory: [Vec<f64>; 2],
     /// Drag conductance `V θsθg Kgs` of the momentum update per cell (kg/s per m).
     drag: Vec<f64>,
     /// Kgs the law gave this step, times the coupling factor (for the view).
@@ -448,6 +461,7 @@ impl Work {
                 beta_solid: [c(), c()],
                 kappa_gas: [c(), c()],
                 kappa_solid: [c(), c()],
+                gas_memory: [c(), c()],
                 drag: c(),
                 kgs: c(),
             },
@@ -536,7 +550,10 @@ impl FaceConstants {
         }
     }
 
-    /// Face `f` between cells `lo` and `hi` along `axis` (0 = x).
+    /// Face `f` between cells `lo` and `hi` along `axis` (0 = x); `memory` is the last
+    /// step's face gas velocity minus the mean of its cells' (0 without
+    /// [`Params::face_velocity_memory`]).
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn set(
         &mut self,
@@ -547,6 +564,7 @@ impl FaceConstants {
         axis: usize,
         v: f64,
         advect2: bool,
+        memory: f64,
     ) {
         let (uhg, uhs) = (&w.mob.gas_hat[axis], &w.mob.solid_hat[axis]);
         let (uhg_lo, uhg_hi, uhs_lo, uhs_hi) = (uhg[lo], uhg[hi], uhs[lo], uhs[hi]);
@@ -556,6 +574,11 @@ impl FaceConstants {
         self.bg[f] = 0.5 * (bg[lo] + bg[hi]);
         self.bs[f] = 0.5 * (bs[lo] + bs[hi]);
         self.ug0[f] = 0.5 * (uhg_lo + uhg_hi);
+        if memory != 0.0 {
+            // The old velocity's part of û taken at the face's own old velocity.
+            let c = &w.mob.gas_memory[axis];
+            self.ug0[f] += 0.5 * (c[lo] + c[hi]) * memory;
+        }
         self.us0[f] = 0.5 * (uhs_lo + uhs_hi);
         self.qg_lo[f] = w.ex.gas_mass[lo] / v + if advect2 { 0.5 * sg_lo } else { 0.0 };
         self.qg_hi[f] = w.ex.gas_mass[hi] / v - if advect2 { 0.5 * sg_hi } else { 0.0 };
@@ -593,6 +616,9 @@ pub struct Model {
     /// Face-normal relative velocity `ug − us` of the last step (x-faces, y-faces).
     face_slip_x: Vec<f64>,
     face_slip_y: Vec<f64>,
+    /// The last step's face gas velocity minus the mean of its cells' (x-faces, y-faces).
+    face_memory_x: Vec<f64>,
+    face_memory_y: Vec<f64>,
     /// The cells whose tangential gas velocity a moving wall holds (decision A9).
     plate: Vec<PlateCell>,
 }
@@ -692,6 +718,8 @@ impl Model {
         let mut model = Self {
             face_slip_x: vec![0.0; grid.n_xfaces()],
             face_slip_y: vec![0.0; grid.n_yfaces()],
+            face_memory_x: vec![0.0; grid.n_xfaces()],
+            face_memory_y: vec![0.0; grid.n_yfaces()],
             plate,
             system: PressureSystem::new(grid.nx(), grid.ny()),
             anderson: crate::anderson::Anderson::new(grid.n_cells()),
@@ -748,6 +776,12 @@ impl Model {
             m.face_slip_x = checkpoint.face_slip_x;
             m.face_slip_y = checkpoint.face_slip_y;
         }
+        if checkpoint.face_memory_x.len() == m.face_memory_x.len()
+            && checkpoint.face_memory_y.len() == m.face_memory_y.len()
+        {
+            m.face_memory_x = checkpoint.face_memory_x;
+            m.face_memory_y = checkpoint.face_memory_y;
+        }
         m.refresh_view();
         Ok(m)
     }
@@ -764,6 +798,8 @@ impl Model {
             heat_gas: self.heat_gas.clone(),
             face_slip_x: self.face_slip_x.clone(),
             face_slip_y: self.face_slip_y.clone(),
+            face_memory_x: self.face_memory_x.clone(),
+            face_memory_y: self.face_memory_y.clone(),
         }
     }
 

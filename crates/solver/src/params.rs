@@ -237,6 +237,14 @@ pub struct Params {
     pub smooth_solid_exchange: bool,
     /// The slip the exchange laws see (decision A17). Default [`ExchangeSlip::Faces`].
     pub exchange_slip: ExchangeSlip,
+    /// Let each interior face's gas velocity remember its own last value
+    /// (docs/numerics.md, "The face velocity's memory"). The predicted face velocity `û_f`
+    /// is the mean of its two cells' `û`, in which the old velocity enters with the
+    /// weight `c = (a + d) b / det` of the 2×2 drag solve; with this option that part is
+    /// taken at the face's own last velocity, `û_f += c̄ (u_f − ū_c)` of the last step,
+    /// so that a steady flow through the bed no longer depends on Δt (the Δt-consistent
+    /// momentum interpolation of collocated grids). Default false (experimental).
+    pub face_velocity_memory: bool,
     /// Hold the solid at rest (a fixed bed, for verification): the solid velocity is
     /// zero after every step. Default false.
     pub solid_fixed: bool,
@@ -320,6 +328,7 @@ impl Default for Params {
             drag_heating: true,
             smooth_solid_exchange: false,
             exchange_slip: ExchangeSlip::Faces,
+            face_velocity_memory: false,
             solid_fixed: false,
             heat_exchange: true,
             solid_stress: SolidStress::Explicit,

@@ -71,6 +71,28 @@ impl Model {
         }
         self.face_slip_x.copy_from_slice(&w.faces[0].slip);
         self.face_slip_y.copy_from_slice(&w.faces[1].slip);
+        if self.params.face_velocity_memory {
+            // The face velocity's memory: the face gas velocity of the step minus the
+            // mean of its cells' committed velocities (a boundary face: its one cell's).
+            let (nx, ny) = (g.nx(), g.ny());
+            let (ux, uy) = (&self.gas.velocity_x, &self.gas.velocity_y);
+            for j in 0..ny {
+                for i in 0..=nx {
+                    let f = g.xface(i, j);
+                    let l = ux[g.cell(i.max(1) - 1, j)];
+                    let h = ux[g.cell(i.min(nx - 1), j)];
+                    self.face_memory_x[f] = w.faces[0].gas_velocity[f] - 0.5 * (l + h);
+                }
+            }
+            for j in 0..=ny {
+                for i in 0..nx {
+                    let f = g.yface(i, j);
+                    let l = uy[g.cell(i, j.max(1) - 1)];
+                    let h = uy[g.cell(i, j.min(ny - 1))];
+                    self.face_memory_y[f] = w.faces[1].gas_velocity[f] - 0.5 * (l + h);
+                }
+            }
+        }
         self.budgets.gas_outflow += dt * w.trial.outflow_gas;
         self.budgets.enthalpy_outflow += dt * w.trial.outflow_enthalpy;
         self.budgets.pressure_work += work_total;

@@ -117,6 +117,8 @@ impl Model {
                 w.mob.solid_hat[1][c] = ugy;
                 w.mob.beta_solid[0][c] = b;
                 w.mob.beta_solid[1][c] = b;
+                w.mob.gas_memory[0][c] = 1.0;
+                w.mob.gas_memory[1][c] = 1.0;
                 continue;
             }
             let a = ms / dt;
@@ -149,6 +151,8 @@ impl Model {
                 let b = v * theta_g / (bg + d);
                 w.mob.beta_gas[0][c] = b;
                 w.mob.beta_gas[1][c] = b;
+                w.mob.gas_memory[0][c] = bg / (bg + d);
+                w.mob.gas_memory[1][c] = bg / (bg + d);
                 if mg > floor {
                     w.mob.kappa_gas[0][c] = 1.0 / (bg + d);
                     w.mob.kappa_gas[1][c] = 1.0 / (bg + d);
@@ -169,6 +173,8 @@ impl Model {
             w.mob.beta_solid[1][c] = bs;
             w.mob.beta_gas[0][c] = bgm;
             w.mob.beta_gas[1][c] = bgm;
+            w.mob.gas_memory[0][c] = (a + d) * bg / det;
+            w.mob.gas_memory[1][c] = (a + d) * bg / det;
             if mg > floor {
                 for k in 0..2 {
                     w.mob.kappa_gas[k][c] = a / det;
@@ -198,6 +204,7 @@ impl Model {
             let us = w.solid.velocity[a][c];
             uhg[c] = u_wall;
             bgv[c] = 0.0;
+            w.mob.gas_memory[a][c] = 0.0;
             w.mob.kappa_gas[a][c] = 0.0;
             let ms = w.ex.solid_mass[c];
             let theta_s = (ms / (w.cell.rho_solid[c] * v)).clamp(0.0, 1.0);
@@ -253,32 +260,23 @@ impl Model {
         }
         // Constants of the interior faces for the outer iterations.
         let advect2 = self.params.advection == Advection::VanLeer;
+        // The face velocity's memory (`Params::face_velocity_memory`): zero without it.
+        let memory = self.params.face_velocity_memory;
+        let (mem_x, mem_y) = (&self.face_memory_x, &self.face_memory_y);
         let mut xc = std::mem::replace(&mut w.xc, FaceConstants::new(0));
         let mut yc = std::mem::replace(&mut w.yc, FaceConstants::new(0));
         for j in 0..ny {
             for i in 1..nx {
-                xc.set(
-                    w,
-                    g.xface(i, j),
-                    g.cell(i - 1, j),
-                    g.cell(i, j),
-                    0,
-                    v,
-                    advect2,
-                );
+                let f = g.xface(i, j);
+                let delta = if memory { mem_x[f] } else { 0.0 };
+                xc.set(w, f, g.cell(i - 1, j), g.cell(i, j), 0, v, advect2, delta);
             }
         }
         for j in 1..ny {
             for i in 0..nx {
-                yc.set(
-                    w,
-                    g.yface(i, j),
-                    g.cell(i, j - 1),
-                    g.cell(i, j),
-                    1,
-                    v,
-                    advect2,
-                );
+                let f = g.yface(i, j);
+                let delta = if memory { mem_y[f] } else { 0.0 };
+                yc.set(w, f, g.cell(i, j - 1), g.cell(i, j), 1, v, advect2, delta);
             }
         }
         w.xc = xc;

@@ -148,10 +148,14 @@ impl Model {
             dt,
             v,
             floor,
+            memory: self
+                .params
+                .face_velocity_memory
+                .then_some([&self.face_memory_x[..], &self.face_memory_y[..]]),
         };
         let boundary = |w: &mut Work, f: usize, c: usize, side: Side| {
             let axis = side.normal_axis();
-            let o = boundary_face(w, &ctx, c, side, geometry[axis]);
+            let o = boundary_face(w, &ctx, f, c, side, geometry[axis]);
             store_boundary(w, axis, f, c, side.outward_normal()[axis], &o, assemble);
         };
         // x-faces
@@ -397,7 +401,8 @@ impl Model {
 }
 
 /// One face's fluxes — gas mass, its enthalpy, momentum (x, y) and kinetic energy, solid
-/// mass — its Jacobian coefficient and the face-normal relative velocity `ug − us`.
+/// mass — its Jacobian coefficient, the face-normal relative velocity `ug − us` and the
+/// gas velocity `ug`.
 struct FaceOut {
     fg: f64,
     fh: f64,
@@ -407,6 +412,8 @@ struct FaceOut {
     fs: f64,
     coef: f64,
     w: f64,
+    /// Outward normal gas velocity.
+    ug: f64,
 }
 
 /// The faces of one axis: face area, distance of the two cell centres, and
@@ -436,6 +443,8 @@ struct BoundaryContext<'a> {
     dt: f64,
     v: f64,
     floor: f64,
+    /// The face velocity's memory per axis (grid face indexing), when on.
+    memory: Option<[&'a [f64]; 2]>,
 }
 
 /// Interior faces of one face row (stage 5): the compact two-point pressure difference,
@@ -490,6 +499,7 @@ fn interior_row(
     let o_k = &mut out.gas_kinetic[fr.clone()];
     let o_s = &mut out.solid_mass[fr.clone()];
     let o_w = &mut out.slip[fr.clone()];
+    let o_u = &mut out.gas_velocity[fr.clone()];
     let coef = &mut coef[fr.clone()];
     let (area, d, scale) = (geo.area, geo.d, geo.jacobian_scale);
     // Every index below is in bounds; saying so once lets the loop run without checks.
@@ -518,6 +528,7 @@ fn interior_row(
         o_k[k] = fg * ke;
         o_s[k] = area * us * qs;
         o_w[k] = ug - us;
+        o_u[k] = ug;
         if assemble {
             coef[k] = scale * (bg[k] * qg / rg[k] + bs[k] * qs / rs[k]);
         }
@@ -529,6 +540,7 @@ fn interior_row(
 fn boundary_face(
     w: &Work,
     ctx: &BoundaryContext<'_>,
+    f: usize,
     c: usize,
     side: Side,
     geo: AxisGeometry,
@@ -546,6 +558,7 @@ fn boundary_face(
         fs: 0.0,
         coef: 0.0,
         w: 0.0,
+        ug: 0.0,
     };
     let BoundaryCondition::Pressure {
         pressure,
@@ -565,6 +578,11 @@ fn boundary_face(
     // cell from the centre.
     let half = 0.5 * d;
     let dpn = (pressure - w.trial.pressure[c]) / half;
+    // The face velocity's memory: the old velocity's part of û at the face's own.
+    let uhg = match ctx.memory {
+        Some(mem) => uhg + w.mob.gas_memory[axis][c] * mem[axis][f],
+        None => uhg,
+    };
     let ug = n * uhg - beta_g * dpn;
     // A confining side holds the solid (A14): no solid crosses it, and its
     // face velocity is the side's, zero (the particles' nodes on the side are
@@ -607,6 +625,7 @@ fn boundary_face(
         fs,
         coef,
         w: ug - us,
+        ug,
     }
 }
 
@@ -630,6 +649,7 @@ fn store_boundary(
     out.gas_kinetic[f] = sign * o.fk;
     out.solid_mass[f] = sign * o.fs;
     out.slip[f] = sign * o.w;
+    out.gas_velocity[f] = sign * o.ug;
     w.trial.outflow_gas += o.fg;
     w.trial.outflow_enthalpy += o.fh;
     if assemble {
