@@ -192,9 +192,10 @@ pub struct Checkpoint {
     /// The same on the y-faces, m/s.
     #[serde(default)]
     pub face_slip_y: Vec<f64>,
-    /// The last step's face gas velocity minus the mean of its two cells' velocities on
-    /// the interior x-faces (grid face indexing), m/s: the memory of
-    /// [`Params::face_velocity_memory`]. Empty in older checkpoints (then zero).
+    /// The last step's face gas velocity minus the mean of its two cells' velocities (a
+    /// pressure side's face: its one cell's) on the x-faces (grid face indexing), m/s: the
+    /// memory of [`Params::face_velocity_memory`], kept whether or not the option is on.
+    /// Empty in older checkpoints (then zero).
     #[serde(default)]
     pub face_memory_x: Vec<f64>,
     /// The same on the y-faces, m/s.
@@ -227,7 +228,7 @@ struct AxisFluxes {
     solid_mass: Vec<f64>,
     /// Face-normal relative velocity `ug − us` of the last evaluation (zero on walls), m/s.
     slip: Vec<f64>,
-    /// Face-normal gas velocity of the last evaluation (interior faces), m/s.
+    /// Face-normal gas velocity of the last evaluation (axis-signed; zero on walls), m/s.
     gas_velocity: Vec<f64>,
 }
 
@@ -270,6 +271,8 @@ struct Mobilities {
     kappa_solid: [Vec<f64>; 2],
     /// Weight of the old gas velocity in `û_g` per axis (the face velocity's memory).
     gas_memory: [Vec<f64>; 2],
+    /// Weight of the old gas velocity in `û_s` per axis (the same memory for the solid).
+    solid_memory: [Vec<f64>; 2],
     /// Drag conductance `V θsθg Kgs` of the momentum update per cell (kg/s per m).
     drag: Vec<f64>,
     /// Kgs the law gave this step, times the coupling factor (for the view).
@@ -462,6 +465,7 @@ impl Work {
                 kappa_gas: [c(), c()],
                 kappa_solid: [c(), c()],
                 gas_memory: [c(), c()],
+                solid_memory: [c(), c()],
                 drag: c(),
                 kgs: c(),
             },
@@ -575,9 +579,11 @@ impl FaceConstants {
         self.bs[f] = 0.5 * (bs[lo] + bs[hi]);
         self.ug0[f] = 0.5 * (uhg_lo + uhg_hi);
         if memory != 0.0 {
-            // The old velocity's part of û taken at the face's own old velocity.
-            let c = &w.mob.gas_memory[axis];
-            self.ug0[f] += 0.5 * (c[lo] + c[hi]) * memory;
+            // The old gas velocity's part of both phases' û taken at the face's own old
+            // gas velocity.
+            let (cg, cs) = (&w.mob.gas_memory[axis], &w.mob.solid_memory[axis]);
+            self.ug0[f] += 0.5 * (cg[lo] + cg[hi]) * memory;
+            self.us0[f] += 0.5 * (cs[lo] + cs[hi]) * memory;
         }
         self.us0[f] = 0.5 * (uhs_lo + uhs_hi);
         self.qg_lo[f] = w.ex.gas_mass[lo] / v + if advect2 { 0.5 * sg_lo } else { 0.0 };

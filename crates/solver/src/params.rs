@@ -240,10 +240,12 @@ pub struct Params {
     /// Let each interior face's gas velocity remember its own last value
     /// (docs/numerics.md, "The face velocity's memory"). The predicted face velocity `û_f`
     /// is the mean of its two cells' `û`, in which the old velocity enters with the
-    /// weight `c = (a + d) b / det` of the 2×2 drag solve; with this option that part is
-    /// taken at the face's own last velocity, `û_f += c̄ (u_f − ū_c)` of the last step,
-    /// so that a steady flow through the bed no longer depends on Δt (the Δt-consistent
-    /// momentum interpolation of collocated grids). Default false (experimental).
+    /// weight `c = (a + d) b / det` of the 2×2 drag solve (and in the solid's `û` with
+    /// `d b / det`); with this option that part is taken at the face's own last gas
+    /// velocity, `û_f += c̄ (u_f − ū_c)` of the last step, so that a steady flow through
+    /// the bed no longer depends on Δt (the Δt-consistent momentum interpolation of
+    /// collocated grids). It moves Tc(2 %) of `hotspot-2pct` by about +230 K. Default
+    /// false (experimental).
     pub face_velocity_memory: bool,
     /// Hold the solid at rest (a fixed bed, for verification): the solid velocity is
     /// zero after every step. Default false.

@@ -71,9 +71,10 @@ impl Model {
         }
         self.face_slip_x.copy_from_slice(&w.faces[0].slip);
         self.face_slip_y.copy_from_slice(&w.faces[1].slip);
-        if self.params.face_velocity_memory {
+        {
             // The face velocity's memory: the face gas velocity of the step minus the
-            // mean of its cells' committed velocities (a boundary face: its one cell's).
+            // mean of its cells' committed velocities (a boundary face: its one cell's),
+            // kept with the option off too, so that it is current when switched on.
             let (nx, ny) = (g.nx(), g.ny());
             let (ux, uy) = (&self.gas.velocity_x, &self.gas.velocity_y);
             for j in 0..ny {

@@ -119,6 +119,8 @@ impl Model {
                 w.mob.beta_solid[1][c] = b;
                 w.mob.gas_memory[0][c] = 1.0;
                 w.mob.gas_memory[1][c] = 1.0;
+                w.mob.solid_memory[0][c] = 1.0;
+                w.mob.solid_memory[1][c] = 1.0;
                 continue;
             }
             let a = ms / dt;
@@ -153,6 +155,8 @@ impl Model {
                 w.mob.beta_gas[1][c] = b;
                 w.mob.gas_memory[0][c] = bg / (bg + d);
                 w.mob.gas_memory[1][c] = bg / (bg + d);
+                w.mob.solid_memory[0][c] = 0.0;
+                w.mob.solid_memory[1][c] = 0.0;
                 if mg > floor {
                     w.mob.kappa_gas[0][c] = 1.0 / (bg + d);
                     w.mob.kappa_gas[1][c] = 1.0 / (bg + d);
@@ -175,6 +179,8 @@ impl Model {
             w.mob.beta_gas[1][c] = bgm;
             w.mob.gas_memory[0][c] = (a + d) * bg / det;
             w.mob.gas_memory[1][c] = (a + d) * bg / det;
+            w.mob.solid_memory[0][c] = d * bg / det;
+            w.mob.solid_memory[1][c] = d * bg / det;
             if mg > floor {
                 for k in 0..2 {
                     w.mob.kappa_gas[k][c] = a / det;
@@ -205,6 +211,8 @@ impl Model {
             uhg[c] = u_wall;
             bgv[c] = 0.0;
             w.mob.gas_memory[a][c] = 0.0;
+            // The plate's solid feels the wall's gas, not the old one.
+            w.mob.solid_memory[a][c] = 0.0;
             w.mob.kappa_gas[a][c] = 0.0;
             let ms = w.ex.solid_mass[c];
             let theta_s = (ms / (w.cell.rho_solid[c] * v)).clamp(0.0, 1.0);

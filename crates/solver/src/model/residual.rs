@@ -579,9 +579,12 @@ fn boundary_face(
     let half = 0.5 * d;
     let dpn = (pressure - w.trial.pressure[c]) / half;
     // The face velocity's memory: the old velocity's part of û at the face's own.
-    let uhg = match ctx.memory {
-        Some(mem) => uhg + w.mob.gas_memory[axis][c] * mem[axis][f],
-        None => uhg,
+    let (uhg, uhs) = match ctx.memory {
+        Some(mem) => (
+            uhg + w.mob.gas_memory[axis][c] * mem[axis][f],
+            uhs + w.mob.solid_memory[axis][c] * mem[axis][f],
+        ),
+        None => (uhg, uhs),
     };
     let ug = n * uhg - beta_g * dpn;
     // A confining side holds the solid (A14): no solid crosses it, and its
