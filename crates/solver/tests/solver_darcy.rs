@@ -8,44 +8,18 @@
 mod common;
 
 use common::*;
-use ignis_grid::{BoundaryCondition, Grid};
-use ignis_solver::{Model, Params, ReactionModel};
+use ignis_solver::Params;
 
-// 290 K: cold regime of (17), Kgs = 8.6276e8 kg m⁻³ s⁻¹ independent of the slip.
-const T: f64 = 290.0;
-const THETA_S: f64 = 0.5;
-const P_L: f64 = 1.1e6;
-const P_R: f64 = 1.0e6;
-const N: usize = 40;
-const L: f64 = 0.01;
-
-/// The fixed bed between the two pressure sides (walls top and bottom) with `params`
-/// (solid fixed, inert), its Kgs and the exact Darcy mass flux G.
-fn bed(params: Params) -> (Model, f64, f64) {
-    let m = material();
-    let grid = Grid::new(N, 1, L, L / N as f64, [0.0, 0.0]).unwrap();
-    let mut b = pressure_box(P_R, T);
-    b.left = BoundaryCondition::Pressure {
-        pressure: P_L,
-        temperature: T,
-    };
-    b.bottom = BoundaryCondition::Wall;
-    b.top = BoundaryCondition::Wall;
-    let params = Params {
-        solid_fixed: true,
-        reaction: ReactionModel::Inert,
-        ..params
-    };
-    let model = mixture_model(grid, b, m, params, THETA_S, P_R, T, [0.0; 2], [0.0; 2], 2);
-    let kgs = m.drag_coefficient(T, 1.0 - THETA_S, 1.0, 0.0);
-    let g_exact =
-        (1.0 - THETA_S) * m.eos_bg * (P_L * P_L - P_R * P_R) / (2.0 * T * THETA_S * kgs * L);
-    (model, kgs, g_exact)
-}
+// The bed of `common::darcy_bed`, in this file's names.
+const T: f64 = DARCY_T;
+const THETA_S: f64 = DARCY_THETA_S;
+const N: usize = DARCY_N;
+const L: f64 = DARCY_L;
+const P_R: f64 = DARCY_P_R;
 
 #[test]
 fn fixed_bed_flux_matches_drag_law() {
-    let (mut model, kgs, g_exact) = bed(Params::default());
+    let (mut model, kgs, g_exact) = darcy_bed(Params::default());
     let grid = *model.grid();
     // Run with the model's own Δt control to 10 pressure-diffusion times
     // L² θs Kgs / p (≈ 0.04 s).
@@ -81,7 +55,7 @@ fn fixed_bed_flux_matches_drag_law() {
 /// run lasts three flow-through times, which flushes the heat of the initial
 /// compression. Returns the largest |Tg − T_in| over the cells.
 fn throttled_bed_temperature_error(drag_heating: bool) -> f64 {
-    let (mut model, _, flux) = bed(Params {
+    let (mut model, _, flux) = darcy_bed(Params {
         heat_exchange: false,
         drag_heating,
         ..Params::default()

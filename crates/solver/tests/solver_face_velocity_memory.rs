@@ -13,40 +13,17 @@
 mod common;
 
 use common::*;
-use ignis_grid::{BoundaryCondition, Grid};
-use ignis_solver::{Model, Params, ReactionModel};
+use ignis_solver::{Model, Params};
 
-// The fixed bed of `solver_darcy.rs`: cold regime of (17), Kgs independent of the slip.
-const T: f64 = 290.0;
-const THETA_S: f64 = 0.5;
-const P_L: f64 = 1.1e6;
-const P_R: f64 = 1.0e6;
-const N: usize = 40;
-const L: f64 = 0.01;
-
-/// The fixed, inert bed between two pressure sides, run to ten pressure-diffusion times
-/// with steps of 1e-6 s; returns the model, that Δt and the exact Darcy mass flux.
+/// The bed of `common::darcy_bed` with or without the memory, run to ten
+/// pressure-diffusion times with steps of 1e-6 s; returns the model, that Δt and the
+/// exact Darcy mass flux.
 fn steady_bed(memory: bool) -> (Model, f64, f64) {
-    let m = material();
-    let grid = Grid::new(N, 1, L, L / N as f64, [0.0, 0.0]).unwrap();
-    let mut b = pressure_box(P_R, T);
-    b.left = BoundaryCondition::Pressure {
-        pressure: P_L,
-        temperature: T,
-    };
-    b.bottom = BoundaryCondition::Wall;
-    b.top = BoundaryCondition::Wall;
-    let params = Params {
-        solid_fixed: true,
-        reaction: ReactionModel::Inert,
+    let (mut model, kgs, g_exact) = darcy_bed(Params {
         face_velocity_memory: memory,
         ..Params::default()
-    };
-    let mut model = mixture_model(grid, b, m, params, THETA_S, P_R, T, [0.0; 2], [0.0; 2], 2);
-    let kgs = m.drag_coefficient(T, 1.0 - THETA_S, 1.0, 0.0);
-    let g_exact =
-        (1.0 - THETA_S) * m.eos_bg * (P_L * P_L - P_R * P_R) / (2.0 * T * THETA_S * kgs * L);
-    let t_end = 10.0 * L * L * THETA_S * kgs / P_R;
+    });
+    let t_end = 10.0 * DARCY_L * DARCY_L * DARCY_THETA_S * kgs / DARCY_P_R;
     // Steps of 1e-6 s: long against the drag time (the old velocity's weight in û is
     // 0.03), short enough that the momentum transport of a step stays small.
     let dt = 1e-6;
@@ -56,10 +33,17 @@ fn steady_bed(memory: bool) -> (Model, f64, f64) {
     (model, dt, g_exact)
 }
 
+/// Largest change between two sets of face fluxes, relative to `scale`.
+fn max_change(a: &[f64], b: &[f64], scale: f64) -> f64 {
+    a.iter()
+        .zip(b)
+        .fold(0.0f64, |m, (&x, &y)| m.max((y - x).abs() / scale))
+}
+
 fn fluxes(model: &Model) -> Vec<f64> {
     let g = *model.grid();
     let (fx, _) = model.gas_mass_flux();
-    (0..=N).map(|i| fx[g.xface(i, 0)] / g.dy()).collect()
+    (0..=DARCY_N).map(|i| fx[g.xface(i, 0)] / g.dy()).collect()
 }
 
 /// Largest relative change of the face mass fluxes over 20 steps of `dt_short` taken
@@ -72,10 +56,7 @@ fn drift_under_short_steps(memory: bool) -> (f64, f64, f64, f64) {
     for _ in 0..2000 {
         model.step(dt_long).unwrap();
         let now = fluxes(&model);
-        let change = before
-            .iter()
-            .zip(&now)
-            .fold(0.0f64, |a, (&b, &c)| a.max((c - b).abs() / g_exact));
+        let change = max_change(&before, &now, g_exact);
         before = now;
         if change < 1e-13 {
             break;
@@ -90,11 +71,7 @@ fn drift_under_short_steps(memory: bool) -> (f64, f64, f64, f64) {
     for _ in 0..20 {
         model.step(dt_short).unwrap();
     }
-    let after = fluxes(&model);
-    let drift = before
-        .iter()
-        .zip(&after)
-        .fold(0.0f64, |a, (&b, &c)| a.max((c - b).abs() / g_exact));
+    let drift = max_change(&before, &fluxes(&model), g_exact);
     (drift, err, dt_long, dt_short)
 }
 

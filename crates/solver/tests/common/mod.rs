@@ -4,7 +4,7 @@
 use ignis_grid::{Boundaries, BoundaryCondition, Grid};
 use ignis_laws::{Material, PBX9501};
 use ignis_pic::{CellSeed, Particles};
-use ignis_solver::{GasState, Model, Params};
+use ignis_solver::{GasState, Model, Params, ReactionModel};
 
 /// PBX 9501 defaults.
 pub fn material() -> Material {
@@ -81,4 +81,48 @@ pub fn max_rel_dev(v: &[f64], want: f64) -> f64 {
     v.iter()
         .map(|x| ((x - want) / want).abs())
         .fold(0.0, f64::max)
+}
+
+// The fixed, inert Darcy bed (`darcy_bed`).
+pub const DARCY_T: f64 = 290.0;
+pub const DARCY_THETA_S: f64 = 0.5;
+pub const DARCY_P_L: f64 = 1.1e6;
+pub const DARCY_P_R: f64 = 1.0e6;
+pub const DARCY_N: usize = 40;
+pub const DARCY_L: f64 = 0.01;
+
+/// The fixed, inert Darcy bed of `solver_darcy.rs` and `solver_face_velocity_memory.rs`:
+/// `DARCY_N` × 1 cells over `DARCY_L`, solid fraction `DARCY_THETA_S`, pressure sides at
+/// `DARCY_P_L` (left) and `DARCY_P_R` (right), walls top and bottom, at `DARCY_T` (290 K:
+/// the cold regime of (17), Kgs independent of the slip). Returns the model with
+/// `params` (solid fixed, inert), its Kgs and the exact Darcy mass flux
+/// `G = θg Bg (pL² − pR²) / (2 T θs Kgs L)`.
+pub fn darcy_bed(params: Params) -> (Model, f64, f64) {
+    let (t, theta_s, p_l, p_r, n, l) = (
+        DARCY_T,
+        DARCY_THETA_S,
+        DARCY_P_L,
+        DARCY_P_R,
+        DARCY_N,
+        DARCY_L,
+    );
+    let m = material();
+    let grid = Grid::new(n, 1, l, l / n as f64, [0.0, 0.0]).unwrap();
+    let mut b = pressure_box(p_r, t);
+    b.left = BoundaryCondition::Pressure {
+        pressure: p_l,
+        temperature: t,
+    };
+    b.bottom = BoundaryCondition::Wall;
+    b.top = BoundaryCondition::Wall;
+    let params = Params {
+        solid_fixed: true,
+        reaction: ReactionModel::Inert,
+        ..params
+    };
+    let model = mixture_model(grid, b, m, params, theta_s, p_r, t, [0.0; 2], [0.0; 2], 2);
+    let kgs = m.drag_coefficient(t, 1.0 - theta_s, 1.0, 0.0);
+    let g_exact =
+        (1.0 - theta_s) * m.eos_bg * (p_l * p_l - p_r * p_r) / (2.0 * t * theta_s * kgs * l);
+    (model, kgs, g_exact)
 }
