@@ -578,6 +578,7 @@ impl FaceConstants {
         self.bg[f] = 0.5 * (bg[lo] + bg[hi]);
         self.bs[f] = 0.5 * (bs[lo] + bs[hi]);
         self.ug0[f] = 0.5 * (uhg_lo + uhg_hi);
+        self.us0[f] = 0.5 * (uhs_lo + uhs_hi);
         if memory != 0.0 {
             // The old gas velocity's part of both phases' û taken at the face's own old
             // gas velocity.
@@ -585,7 +586,6 @@ impl FaceConstants {
             self.ug0[f] += 0.5 * (cg[lo] + cg[hi]) * memory;
             self.us0[f] += 0.5 * (cs[lo] + cs[hi]) * memory;
         }
-        self.us0[f] = 0.5 * (uhs_lo + uhs_hi);
         self.qg_lo[f] = w.ex.gas_mass[lo] / v + if advect2 { 0.5 * sg_lo } else { 0.0 };
         self.qg_hi[f] = w.ex.gas_mass[hi] / v - if advect2 { 0.5 * sg_hi } else { 0.0 };
         self.qs_lo[f] = w.ex.solid_mass[lo] / v + if advect2 { 0.5 * ss_lo } else { 0.0 };
@@ -1114,5 +1114,38 @@ impl Model {
             max_pressure_change: max_dp,
             stage_seconds: stages,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An interior face's predicted velocities with the memory: each phase's `û_f` is the
+    /// mean of its cells' `û` plus the mean of their memory weights times the face's
+    /// memory `δ_f` (docs/numerics.md, "The face velocity's memory"); without memory, the
+    /// mean alone.
+    #[test]
+    fn face_constants_add_the_memory_to_both_phases() {
+        let grid = Grid::new(2, 1, 2e-3, 1e-3, [0.0, 0.0]).unwrap();
+        let mut w = Work::new(&grid);
+        let (lo, hi) = (grid.cell(0, 0), grid.cell(1, 0));
+        let f = grid.xface(1, 0);
+        let (ug, us, cg, cs) = ([3.0, -1.0], [0.5, 0.25], [0.9, 0.7], [0.2, 0.6]);
+        for (k, c) in [lo, hi].into_iter().enumerate() {
+            w.mob.gas_hat[0][c] = ug[k];
+            w.mob.solid_hat[0][c] = us[k];
+            w.mob.gas_memory[0][c] = cg[k];
+            w.mob.solid_memory[0][c] = cs[k];
+        }
+        let delta = 0.125;
+        let mut fc = FaceConstants::new(grid.n_xfaces());
+        fc.set(&w, f, lo, hi, 0, grid.cell_volume(), false, delta);
+        let mean = |a: [f64; 2]| 0.5 * (a[0] + a[1]);
+        assert_eq!(fc.ug0[f], mean(ug) + mean(cg) * delta);
+        assert_eq!(fc.us0[f], mean(us) + mean(cs) * delta);
+        fc.set(&w, f, lo, hi, 0, grid.cell_volume(), false, 0.0);
+        assert_eq!(fc.ug0[f], mean(ug));
+        assert_eq!(fc.us0[f], mean(us));
     }
 }
