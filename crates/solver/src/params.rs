@@ -244,8 +244,9 @@ pub struct Params {
     /// `d b / det`); with this option that part is taken at the face's own last gas
     /// velocity, `û_f += c̄ (u_f − ū_c)` of the last step, so that a steady flow through
     /// the bed no longer depends on Δt (the Δt-consistent momentum interpolation of
-    /// collocated grids). It moves Tc(2 %) of `hotspot-2pct` by about +230 K. Default
-    /// false (experimental).
+    /// collocated grids). It moves Tc(2 %) of `hotspot-2pct` from 1145.7 K to about
+    /// 1363 K at the default Δt, and its Tc is not Δt-consistent either (1396.6 K at a
+    /// quarter of Δt, 1431.7 K at 1/16). Default false (experimental).
     pub face_velocity_memory: bool,
     /// Hold the solid at rest (a fixed bed, for verification): the solid velocity is
     /// zero after every step. Default false.

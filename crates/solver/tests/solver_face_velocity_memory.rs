@@ -50,7 +50,7 @@ fn fluxes(model: &Model) -> Vec<f64> {
 /// from the steady state, and the steady state's largest error against the exact flux.
 fn drift_under_short_steps(memory: bool) -> (f64, f64, f64, f64) {
     let (mut model, dt_long, g_exact) = steady_bed(memory);
-    // Full steps of the recommended length until the fluxes stop changing (backward
+    // More steps of the same length until the fluxes stop changing (backward
     // Euler at these steps damps the last of the transient by only ~2 per step).
     let mut before = fluxes(&model);
     for _ in 0..2000 {
