@@ -1076,6 +1076,10 @@ impl Model {
             }
         }
 
+        // The solid's end-of-step nodal velocities (a CG with stiff increments, which
+        // may fail: before anything is committed).
+        let stiff_iterations = self.solid_final_velocities()?;
+
         // 6. Commit: gas transport with the same face fluxes, velocities, budgets.
         self.commit_gas(dt);
         lap(&mut stages.transport, &mut clock);
@@ -1108,7 +1112,7 @@ impl Model {
             outer_iterations,
             outer_residual,
             linear_iterations,
-            solid_iterations,
+            solid_iterations: solid_iterations + stiff_iterations,
             direct_solver: direct,
             max_burn_fraction: burn_frac,
             max_pressure_change: max_dp,

@@ -251,6 +251,13 @@ pub struct Params {
     /// Hold the solid at rest (a fixed bed, for verification): the solid velocity is
     /// zero after every step. Default false.
     pub solid_fixed: bool,
+    /// With [`SolidStress::Implicit`]: the solid's nodal increments from the cell solve
+    /// (pressure and drag) also see the stiffness of the step, `(M/Δt + K) δu' =
+    /// (M/Δt) δu` (the same CG, [`Params::solid_tolerance`]), instead of being added to
+    /// u* as they are; without it the corner cells of the hot-spot box over-fill once Δt
+    /// is several times the elastic CFL (docs/numerics.md, "The solid's stress,
+    /// implicit"). No effect with the other stresses. Default false (experimental).
+    pub stiff_increments: bool,
     /// Include the interphase heat exchange (18). Default true (false only for tests).
     pub heat_exchange: bool,
     /// How the solid's stress enters the momentum update. Default
@@ -333,6 +340,7 @@ impl Default for Params {
             exchange_slip: ExchangeSlip::Faces,
             face_velocity_memory: false,
             solid_fixed: false,
+            stiff_increments: false,
             heat_exchange: true,
             solid_stress: SolidStress::Explicit,
             solid_pressure_gradient: SolidPressureGradient::Cells,
@@ -561,7 +569,8 @@ pub struct StepInfo {
     pub outer_residual: f64,
     /// CG iterations summed over the outer iterations (0 with the direct solver).
     pub linear_iterations: usize,
-    /// CG iterations of the implicit solid momentum (0 with [`SolidStress::Explicit`]).
+    /// CG iterations of the implicit solid momentum: the predictor and, with
+    /// [`Params::stiff_increments`], the increments (0 with [`SolidStress::Explicit`]).
     #[serde(default)]
     pub solid_iterations: usize,
     /// Whether the direct solver was used.

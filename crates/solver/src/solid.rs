@@ -437,48 +437,30 @@ impl SolidPhase {
         Ok(iterations)
     }
 
-    /// Applies the cell solution to the particles: nodal velocity and temperature
+    /// The end-of-step nodal velocities from the cell solution: u* plus the nodal
     /// increments (the transpose of the node → cell sharing of `usx_new − us*`, plus
-    /// `node_pressure` per node when given), wall conditions, burn, G2P (19), volumes
-    /// from the EOS, and the P2G for the next step.
+    /// `node_pressure` per node when given), then the walls' conditions. With
+    /// `stiff` (tolerance, iterations; only with the implicit elastic stress) the
+    /// increments δu are replaced by δu' solving `(M/Δt + K) δu' = (M/Δt) δu` on the free
+    /// components, with K the stiffness of the step's predictor: the backward-Euler
+    /// stress then also answers the pressure and drag of the step (docs/numerics.md,
+    /// "The solid's stress, implicit"). Returns the CG iterations, or the solve's outcome
+    /// if it did not converge.
     #[allow(clippy::too_many_arguments)]
-    pub(crate) fn advance(
+    pub(crate) fn final_velocities(
         &mut self,
         grid: &Grid,
         boundaries: &Boundaries,
-        material: &Material,
-        dt: f64,
         time: f64,
         ms_old: &[f64],
-        ms_near: &[f64],
-        burnt: &[f64],
-        ts_old: &[f64],
-        ts_new: &[f64],
         usx_new: &[f64],
         usy_new: &[f64],
         node_pressure: Option<(&[f64], &[f64])>,
-        pressure: &[f64],
         fixed: bool,
-        smooth_exchange: bool,
-        timers: bool,
-    ) -> Sink<'_> {
-        let clock = || timers.then(std::time::Instant::now);
-        let since = |t: Option<std::time::Instant>| t.map_or(0.0, |t| t.elapsed().as_secs_f64());
-        self.sink_mass.fill(0.0);
-        self.sink_enthalpy.fill(0.0);
-        self.sink_px.fill(0.0);
-        self.sink_py.fill(0.0);
+        stiff: Option<(f64, usize)>,
+    ) -> Result<usize, SolveInfo> {
         if self.is_empty() {
-            return Sink {
-                mass: &self.sink_mass,
-                enthalpy: &self.sink_enthalpy,
-                momentum_x: &self.sink_px,
-                momentum_y: &self.sink_py,
-                outflow: 0.0,
-                outflow_enthalpy: 0.0,
-                seconds_burn: 0.0,
-                seconds_p2g: 0.0,
-            };
+            return Ok(0);
         }
         let (nx, ny) = (grid.nx(), grid.ny());
         for n in 0..grid.n_nodes() {
@@ -512,6 +494,33 @@ impl SolidPhase {
                 self.fvy[n] = self.nvy[n] + duy;
             }
         }
+        let mut iterations = 0;
+        if let Some((tolerance, max_iterations)) =
+            stiff.filter(|_| !fixed && self.stress.elastic_implicit())
+        {
+            // The predictor left `free`, `mass_dt` and the stiffness of this step.
+            let sm = &mut self.momentum;
+            for n in 0..grid.n_nodes() {
+                let du = [self.fvx[n] - self.nvx[n], self.fvy[n] - self.nvy[n]];
+                sm.x[n] = [0.0, 0.0];
+                for c in 0..2 {
+                    sm.rhs[n][c] = if sm.free[n][c] {
+                        self.mass_dt[n] * du[c]
+                    } else {
+                        0.0
+                    };
+                }
+            }
+            let info = sm.solve(&self.stiffness, &self.mass_dt, tolerance, max_iterations);
+            if !info.converged {
+                return Err(info);
+            }
+            iterations = info.iterations;
+            for n in 0..grid.n_nodes() {
+                self.fvx[n] = self.nvx[n] + sm.x[n][0];
+                self.fvy[n] = self.nvy[n] + sm.x[n][1];
+            }
+        }
         // Walls and confining pressure sides (A14): zero normal velocity of the solid;
         // a moving wall prescribes the tangential velocity of the phases it drives.
         let (fvx, fvy) = (&mut self.fvx, &mut self.fvy);
@@ -522,6 +531,45 @@ impl SolidPhase {
                 fvy[n] = u;
             }
         });
+        Ok(iterations)
+    }
+
+    /// Applies the end-of-step nodal velocities of [`Self::final_velocities`] and the cell
+    /// temperatures to the particles: burn, G2P (19), volumes from the EOS, and the P2G
+    /// for the next step.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn advance(
+        &mut self,
+        grid: &Grid,
+        material: &Material,
+        dt: f64,
+        ms_old: &[f64],
+        ms_near: &[f64],
+        burnt: &[f64],
+        ts_old: &[f64],
+        ts_new: &[f64],
+        pressure: &[f64],
+        smooth_exchange: bool,
+        timers: bool,
+    ) -> Sink<'_> {
+        let clock = || timers.then(std::time::Instant::now);
+        let since = |t: Option<std::time::Instant>| t.map_or(0.0, |t| t.elapsed().as_secs_f64());
+        self.sink_mass.fill(0.0);
+        self.sink_enthalpy.fill(0.0);
+        self.sink_px.fill(0.0);
+        self.sink_py.fill(0.0);
+        if self.is_empty() {
+            return Sink {
+                mass: &self.sink_mass,
+                enthalpy: &self.sink_enthalpy,
+                momentum_x: &self.sink_px,
+                momentum_y: &self.sink_py,
+                outflow: 0.0,
+                outflow_enthalpy: 0.0,
+                seconds_burn: 0.0,
+                seconds_p2g: 0.0,
+            };
+        }
         // Burn at the per-cell rate that removes the fraction the exchange burnt.
         let mut any_burn = false;
         for c in 0..grid.n_cells() {

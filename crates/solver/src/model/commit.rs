@@ -39,7 +39,6 @@ impl Model {
         let v = g.cell_volume();
         let floor = MASS_FLOOR * v;
         let w = &mut self.w;
-        let cells = self.params.solid_pressure_gradient == SolidPressureGradient::Cells;
         let mut work_total = 0.0;
         let mut diss_total = 0.0;
         let mut dheat_total = 0.0;
@@ -60,14 +59,6 @@ impl Model {
                 self.gas.temperature[c] = w.trial.solid_temperature[c];
             }
             self.gas.pressure[c] = p;
-            // Solid cell velocity for the nodes: after drag, and with
-            // `SolidPressureGradient::Cells` after the pressure too.
-            let gx = if cells { w.trial.grad_p[0][c] } else { 0.0 };
-            let gy = if cells { w.trial.grad_p[1][c] } else { 0.0 };
-            // The force moved to the gas (PressureForceSplit::FaceFraction; 0 otherwise)
-            // is the solid's loss whichever way the pressure reaches its nodes.
-            w.solid.velocity[0][c] = solid_velocity(w, 0, c, gx);
-            w.solid.velocity[1][c] = solid_velocity(w, 1, c, gy);
         }
         self.face_slip_x.copy_from_slice(&w.faces[0].slip);
         self.face_slip_y.copy_from_slice(&w.faces[1].slip);
@@ -100,9 +91,51 @@ impl Model {
         self.budgets.kinetic_dissipation += diss_total;
         self.budgets.drag_heating += dheat_total;
         self.budgets.source_energy += w.ex.source_energy.iter().sum::<f64>();
+    }
+
+    /// The solid's end-of-step nodal velocities from the solved step, before anything is
+    /// committed ([`SolidPhase::final_velocities`](crate::solid::SolidPhase)): the cell
+    /// velocities after drag (and with [`SolidPressureGradient::Cells`] after the
+    /// pressure too; with `Faces` the pressure's part goes to the nodes directly), then
+    /// the nodal increments. Returns the CG iterations of the stiff increments
+    /// ([`Params::stiff_increments`]).
+    pub(super) fn solid_final_velocities(&mut self) -> Result<usize, StepError> {
+        let cells = self.params.solid_pressure_gradient == SolidPressureGradient::Cells;
+        {
+            let w = &mut self.w;
+            for c in 0..self.grid.n_cells() {
+                let gx = if cells { w.trial.grad_p[0][c] } else { 0.0 };
+                let gy = if cells { w.trial.grad_p[1][c] } else { 0.0 };
+                // The force moved to the gas (PressureForceSplit::FaceFraction; 0
+                // otherwise) is the solid's loss whichever way the pressure reaches its
+                // nodes.
+                w.solid.velocity[0][c] = solid_velocity(w, 0, c, gx);
+                w.solid.velocity[1][c] = solid_velocity(w, 1, c, gy);
+            }
+        }
         if !cells {
             self.solid_node_pressure_increments();
         }
+        let w = &self.w;
+        let p = &self.params;
+        self.solid
+            .final_velocities(
+                &self.grid,
+                &self.boundaries,
+                self.time,
+                &w.solid.mass,
+                &w.solid.velocity[0],
+                &w.solid.velocity[1],
+                (!cells).then_some((&w.node_dp[0][..], &w.node_dp[1][..])),
+                p.solid_fixed,
+                p.stiff_increments
+                    .then_some((p.solid_tolerance, p.solid_max_iterations)),
+            )
+            .map_err(|info| StepError::SolidMomentum {
+                time: self.time,
+                iterations: info.iterations,
+                residual: info.residual,
+            })
     }
 
     /// The pressure's part of the solid's nodal velocity increment with
@@ -182,21 +215,14 @@ impl Model {
         }
         let sink = self.solid.advance(
             &self.grid,
-            &self.boundaries,
             &self.material,
             dt,
-            self.time,
             &w.solid.mass,
             &w.solid.mass_near,
             &w.ex.burnt,
             &w.solid.temperature,
             &w.trial.solid_temperature,
-            &w.solid.velocity[0],
-            &w.solid.velocity[1],
-            (self.params.solid_pressure_gradient == SolidPressureGradient::Faces)
-                .then_some((&w.node_dp[0][..], &w.node_dp[1][..])),
             &self.gas.pressure,
-            self.params.solid_fixed,
             self.params.smooth_solid_exchange,
             self.params.stage_timers,
         );
