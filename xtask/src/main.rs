@@ -102,13 +102,14 @@ enum Command {
         /// the order and the Richardson estimate need three.
         #[arg(long, value_delimiter = ',', default_value = "1,2,4")]
         factors: Vec<usize>,
-        /// A temperature guessed NO GO on every grid, K (saves the bracketing rounds;
-        /// the search still expands if the guess is wrong).
-        #[arg(long)]
-        lo: Option<f64>,
-        /// A temperature guessed GO on every grid, K.
-        #[arg(long)]
-        hi: Option<f64>,
+        /// A temperature guessed NO GO, K: one for every grid, or one per factor,
+        /// comma-separated (saves the bracketing rounds; the search still expands if a
+        /// guess is wrong).
+        #[arg(long, value_delimiter = ',')]
+        lo: Vec<f64>,
+        /// A temperature guessed GO, K: one for every grid, or one per factor.
+        #[arg(long, value_delimiter = ',')]
+        hi: Vec<f64>,
         #[command(flatten)]
         study: StudyArgs,
     },
@@ -293,7 +294,24 @@ fn run(cli: Cli) -> Result<()> {
             lo,
             hi,
             study: args,
-        } => tasks::convergence(&case, &factors, &args.settings(lo, hi, true)),
+        } => {
+            let per_grid = |v: &[f64], name: &str| -> Result<Vec<Option<f64>>> {
+                match v.len() {
+                    0 => Ok(vec![None; factors.len()]),
+                    1 => Ok(vec![Some(v[0]); factors.len()]),
+                    n if n == factors.len() => Ok(v.iter().map(|&t| Some(t)).collect()),
+                    n => anyhow::bail!(
+                        "--{name} has {n} values for {} factors: give one, or one per factor",
+                        factors.len()
+                    ),
+                }
+            };
+            let brackets: Vec<_> = per_grid(&lo, "lo")?
+                .into_iter()
+                .zip(per_grid(&hi, "hi")?)
+                .collect();
+            tasks::convergence(&case, &factors, &brackets, &args.settings(None, None, true))
+        }
         Command::Sensitivity {
             case,
             params,

@@ -505,16 +505,27 @@ fn copy_picture(dir: &Path, name: &str, t: f64, img: &Path, tag: &str) -> Result
 /// while with 42 and 84 cells exactly 2 × 2 and 4 × 4 cells cover the same square. We
 /// keep the heated area exact and the refinement ratio exactly 2, which Richardson
 /// extrapolation needs.
-pub fn convergence(case: &Path, factors: &[usize], settings: &StudySettings) -> Result<()> {
+/// `brackets` holds the (NO GO, GO) guesses of each factor's study.
+pub fn convergence(
+    case: &Path,
+    factors: &[usize],
+    brackets: &[(Option<f64>, Option<f64>)],
+    settings: &StudySettings,
+) -> Result<()> {
     if factors.is_empty() || factors.contains(&0) {
         bail!("--factors must be positive integers, e.g. 1,2,4");
+    }
+    if brackets.len() != factors.len() {
+        bail!("one bracket per factor is needed");
     }
     let base = load_case(case, &settings.overrides).map_err(|e| anyhow::anyhow!("{e}"))?;
     let g = base.case.grid;
     let pool = study::pool(settings.search.jobs)?;
     let mut rows = Vec::new();
-    for &factor in factors {
+    for (&factor, &(lo, hi)) in factors.iter().zip(brackets) {
         let mut s = settings.clone();
+        s.search.lo = lo;
+        s.search.hi = hi;
         s.overrides.push(format!("grid.nx={}", g.nx * factor));
         s.overrides.push(format!("grid.ny={}", g.ny * factor));
         // Hot spots as physical rectangles covering exactly the original cells.
@@ -554,6 +565,14 @@ pub fn convergence(case: &Path, factors: &[usize], settings: &StudySettings) -> 
         "## Grid convergence of Tc: `{name}` (`cargo xtask convergence`)\n"
     );
     let _ = writeln!(s, "Measured {} on {}; tolerance ±{} K. Hot spots kept as the same physical squares (see `xtask/src/tasks.rs` for why 21/42/84 cells rather than 22/44/88 nodes).\n", today(), machine(), settings.search.tol);
+    if !settings.overrides.is_empty() {
+        let sets: Vec<String> = settings
+            .overrides
+            .iter()
+            .map(|o| format!("`--set {o}`"))
+            .collect();
+        let _ = writeln!(s, "Settings on every grid: {}.\n", sets.join(", "));
+    }
     let _ = writeln!(
         s,
         "| grid (cells) | Tc (K) | bracket (K) | runs | failed runs | wall (s) |"
