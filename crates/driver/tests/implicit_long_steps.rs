@@ -10,41 +10,20 @@
 //! without it the smallest θg is below 1e-5 (the contrast that makes the test fail if
 //! the option stops acting).
 
-use std::path::Path;
-
-use ignis::run::{execute, load_case, RunOptions};
-use netcdf3::FileReader;
+mod common;
 
 /// Smallest gas fraction of the last record of a 0.5 ms run, and whether it failed.
 fn smallest_gas_fraction(stiff: bool) -> (f64, bool) {
-    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/hotspot-2pct.ron");
     let overrides = [
         "hot_spots.temperature=1140".to_owned(),
         "end_time=5e-4".to_owned(),
         "output.interval=5e-4".to_owned(),
-        "output.pictures=[]".to_owned(),
-        "output.vtk=none".to_owned(),
         "numerics.solver.solid_stress=implicit".to_owned(),
         format!("numerics.solver.stiff_increments={stiff}"),
     ];
-    let loaded = load_case(&case, &overrides).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let opts = RunOptions {
-        out_dir: Some(dir.path().join("run")),
-        quiet: true,
-        ..RunOptions::default()
-    };
-    let outcome = execute(&loaded, &opts).unwrap();
-    let failed = outcome.summary.failure.is_some();
-    let mut r = FileReader::open(dir.path().join("run/fields.nc")).unwrap();
-    let nx = r.read_var_f64("x").unwrap().len();
-    let ny = r.read_var_f64("y").unwrap().len();
-    let theta = r.read_var_f64("theta_g").unwrap();
-    let last = theta.len() / (nx * ny) - 1;
-    let min = theta[last * nx * ny..(last + 1) * nx * ny]
-        .iter()
-        .fold(f64::INFINITY, |a, &t| a.min(t));
-    (min, failed)
+    let r = common::last_record("hotspot-2pct.ron", &overrides, "theta_g");
+    let min = r.field.iter().fold(f64::INFINITY, |a, &t| a.min(t));
+    (min, r.failure.is_some())
 }
 
 #[test]

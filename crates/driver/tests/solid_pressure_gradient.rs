@@ -9,42 +9,20 @@
 //! (the contrast that makes the test fail if the option stops changing the particles'
 //! motion).
 
-use std::path::Path;
-
-use ignis::run::{execute, load_case, RunOptions};
-use netcdf3::FileReader;
+mod common;
 
 /// Gas temperature of the hot cell at the end of a 0.2 ms run.
 fn hot_cell_temperature(gradient: &str, factor: f64) -> f64 {
-    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/hotspot-2pct.ron");
     let overrides = [
         "hot_spots.temperature=1140".to_owned(),
         "end_time=2e-4".to_owned(),
         "output.interval=2e-4".to_owned(),
-        "output.pictures=[]".to_owned(),
-        "output.vtk=none".to_owned(),
         format!("numerics.solver.solid_pressure_gradient={gradient}"),
         format!("numerics.solver.time_step_factor={factor}"),
     ];
-    let loaded = load_case(&case, &overrides).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let opts = RunOptions {
-        out_dir: Some(dir.path().join("run")),
-        quiet: true,
-        ..RunOptions::default()
-    };
-    let outcome = execute(&loaded, &opts).unwrap();
-    assert!(
-        outcome.summary.failure.is_none(),
-        "{:?}",
-        outcome.summary.failure
-    );
-    let mut r = FileReader::open(dir.path().join("run/fields.nc")).unwrap();
-    let nx = r.read_var_f64("x").unwrap().len();
-    let ny = r.read_var_f64("y").unwrap().len();
-    let tg = r.read_var_f64("temperature_gas").unwrap();
-    let last = tg.len() / (nx * ny) - 1;
-    tg[last * nx * ny + 10 * nx + 10]
+    let r = common::last_record("hotspot-2pct.ron", &overrides, "temperature_gas");
+    assert!(r.failure.is_none(), "{:?}", r.failure);
+    r.field[10 * r.nx + 10]
 }
 
 #[test]
